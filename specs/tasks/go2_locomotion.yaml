@@ -1,0 +1,12 @@
+# G1 → Go2 locomotion (paper Table 5): the human legs drive all four legs.
+name: go2_locomotion
+family: locomotion
+source: g1
+target: go2
+correspondences:
+  legs:
+    source: [left_leg, right_leg]
+    target: [FL_leg, FR_leg, RL_leg, RR_leg]
+contacts:
+  source: [left_toe, left_heel, right_toe, right_heel]
+  target: [FL_foot, FR_foot, RL_foot, RR_foot]
