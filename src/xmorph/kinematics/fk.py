@@ -90,13 +90,16 @@ class ForwardKinematics(torch.nn.Module):
         """
         batch = joint_pos.shape[:-1]
         flat = joint_pos.reshape(-1, joint_pos.shape[-1])[:, self._perm]
-        rel = self._root_inv @ self.chain.forward_kinematics_tensor(flat)[self._frame_idx]  # [K, B, 4, 4]
+        rel = self.chain.forward_kinematics_tensor(flat)[self._frame_idx]  # [K, B, 4, 4], chain-root frame
         n = flat.shape[0]
+        # world ← root pose ∘ (chain root → root body)⁻¹, composed per configuration before touching K frames
         rot = (quat_to_matrix(root_quat.reshape(-1, 4)).expand(n, 3, 3) if root_quat is not None
                else self._root_default[:3, :3].expand(n, 3, 3))
         pos = root_pos.reshape(-1, 3).expand(n, 3) if root_pos is not None else self._root_default[:3, 3].expand(n, 3)
-        world_rot = rot @ rel[..., :3, :3]  # [K, B, 3, 3]
-        world_pos = (rot @ rel[..., :3, 3:]).squeeze(-1) + pos
+        a = rot @ self._root_inv[:3, :3]
+        b = (rot @ self._root_inv[:3, 3:]).squeeze(-1) + pos
+        world_rot = a @ rel[..., :3, :3]  # [K, B, 3, 3]
+        world_pos = (a @ rel[..., :3, 3:]).squeeze(-1) + b
         k = len(self.names)
         return FKResult(self.names, world_pos.transpose(0, 1).reshape(*batch, k, 3),
                         world_rot.transpose(0, 1).reshape(*batch, k, 3, 3))

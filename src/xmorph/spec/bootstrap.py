@@ -37,10 +37,10 @@ def bootstrap_robot_yaml(mjcf_path: str | Path, name: str, out_path: str | Path)
     if unnamed:
         raise SpecError(str(mjcf_path), "", "some joints have no name", "name every joint in the MJCF")
     free = any(int(t) == int(mujoco.mjtJoint.mjJNT_FREE) for t in model.jnt_type)
-    parts = _chain_parts(model, root)
     feet = _guess_feet(model, data, root) if free else []
+    parts = _chain_parts(model, root, feet)
     floor = _lowest_geom_z(model, data)
-    nominal = float(data.xpos[root, 2] - floor) if free else 0.0
+    nominal = float(data.xpos[root, 2] - floor) if free and np.isfinite(floor) else 0.0
     qpos = data.qpos
     default = {j: round(float(qpos[model.jnt_qposadr[model.joint(j).id]]), 4) for j in joints}
     kp, kd = _actuator_gains(model, joints)
@@ -95,8 +95,18 @@ def _has_joints_below(model: mujoco.MjModel, body: int) -> bool:
     return model.body_jntnum[body] > 0 or any(_has_joints_below(model, c) for c in _children(model, body))
 
 
-def _chain_parts(model: mujoco.MjModel, root: int) -> dict[str, list[str]]:
-    """Unbranched chains of jointed bodies below ``root``, each named from its joints' common prefix."""
+def _chain_parts(model: mujoco.MjModel, root: int, feet: list[str]) -> dict[str, list[str]]:
+    """Unbranched chains of jointed bodies below ``root``, named from their joints' common prefix.
+
+    A chain carrying a foot gets ``_leg``; one whose prefix is shared by another chain gets ``_arm``.
+    """
+    foot_joints = set()
+    for foot in feet:
+        b = model.body(foot).id if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, foot) >= 0 else model.site(foot).bodyid[0]
+        while b > 0:
+            if model.body_jntnum[b]:
+                foot_joints.add(model.joint(model.body_jntadr[b]).name)
+            b = model.body_parentid[b]
     chains: list[list[str]] = []
 
     def walk(body: int, chain: list[str] | None) -> None:
@@ -114,7 +124,12 @@ def _chain_parts(model: mujoco.MjModel, root: int) -> dict[str, list[str]]:
     walk(root, None)
     parts: dict[str, list[str]] = {}
     for chain in filter(None, chains):
-        base = _common_prefix(chain) or chain[0]
+        is_leg = bool(set(chain) & foot_joints)
+        base = _common_prefix(chain) or ("leg" if is_leg else "arm")
+        if is_leg and not base.endswith("leg"):
+            base += "_leg"
+        elif any(_common_prefix(other) == _common_prefix(chain) for other in chains if other is not chain):
+            base += "_arm"
         name, k = base, 2
         while name in parts:
             name, k = f"{base}_{k}", k + 1
@@ -136,30 +151,46 @@ def _common_prefix(names: list[str]) -> str:
 
 
 def _guess_feet(model: mujoco.MjModel, data: mujoco.MjData, root: int) -> list[str]:
-    """Leaf bodies (or a site on them) within 5 cm of the lowest leaf, below the root."""
+    """Leaf bodies whose lowest collision geom is within 2 cm of the robot's lowest point.
+
+    Each foot is named by the lowest site on that body if there is one, else by the body.
+    """
     leaves = [b for b in range(1, model.nbody) if not _children(model, b) and b != root]
-    if not leaves:
-        return []
-    low = min(data.xpos[b, 2] for b in leaves)
+    floor = _lowest_geom_z(model, data)
     feet = []
     for b in leaves:
-        if data.xpos[b, 2] <= low + 0.05 and data.xpos[b, 2] < data.xpos[root, 2] - 0.05:
-            sites = [model.site(s).name for s in range(model.nsite) if model.site_bodyid[s] == b and model.site(s).name]
-            feet.append(sites[0] if sites else model.body(b).name)
+        if _lowest_geom_z(model, data, body=b) > floor + 0.02:
+            continue
+        sites = [s for s in range(model.nsite) if model.site_bodyid[s] == b and model.site(s).name]
+        feet.append(model.site(min(sites, key=lambda s: data.site_xpos[s, 2])).name if sites else model.body(b).name)
     return feet
 
 
-def _lowest_geom_z(model: mujoco.MjModel, data: mujoco.MjData) -> float:
-    """Lowest world z of any robot geom's bounding box (ignoring world-attached geoms such as floors)."""
+def _lowest_geom_z(model: mujoco.MjModel, data: mujoco.MjData, body: int | None = None) -> float:
+    """Lowest world z of the bounding boxes of colliding robot geoms (of one ``body`` if given); inf if none."""
     low = np.inf
     for g in range(model.ngeom):
-        if model.geom_bodyid[g] == 0:
+        b = model.geom_bodyid[g]
+        if b == 0 or (body is not None and b != body) or not (model.geom_contype[g] or model.geom_conaffinity[g]):
             continue
-        half = model.geom_aabb[g, 3:]
-        rot = data.geom_xmat[g].reshape(3, 3)
-        centre = data.geom_xpos[g] + rot @ model.geom_aabb[g, :3]
-        low = min(low, float(centre[2] - np.abs(rot[2]) @ half))
-    return 0.0 if not np.isfinite(low) else low
+        low = min(low, _geom_bottom(model, data, g))
+    return low
+
+
+def _geom_bottom(model: mujoco.MjModel, data: mujoco.MjData, g: int) -> float:
+    """World z of the lowest point of geom ``g`` (exact for spheres, capsules, cylinders, boxes)."""
+    size, rot, z = model.geom_size[g], data.geom_xmat[g].reshape(3, 3), float(data.geom_xpos[g, 2])
+    kind = int(model.geom_type[g])
+    if kind == int(mujoco.mjtGeom.mjGEOM_SPHERE):
+        return z - size[0]
+    if kind == int(mujoco.mjtGeom.mjGEOM_CAPSULE):
+        return z - abs(rot[2, 2]) * size[1] - size[0]
+    if kind == int(mujoco.mjtGeom.mjGEOM_CYLINDER):
+        return z - abs(rot[2, 2]) * size[1] - size[0] * np.sqrt(max(0.0, 1 - rot[2, 2] ** 2))
+    if kind == int(mujoco.mjtGeom.mjGEOM_BOX):
+        return z - float(np.abs(rot[2]) @ size)
+    centre = data.geom_xpos[g] + rot @ model.geom_aabb[g, :3]  # other shapes: their bounding box
+    return float(centre[2] - np.abs(rot[2]) @ model.geom_aabb[g, 3:])
 
 
 def _actuator_gains(model: mujoco.MjModel, joints: list[str]) -> tuple[dict, dict]:

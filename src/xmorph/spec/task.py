@@ -110,8 +110,9 @@ def load_task(name_or_path: str | Path) -> TaskSpec:
         valid = _points(robot)
         for i, point in enumerate(names):
             if point not in valid:
+                ordered = robot.points + sorted(valid - set(robot.points))  # the robot's feet and EEs first
                 raise contacts.error(f"{side}[{i}]", f"{point!r} is no point of robot {robot.name!r}",
-                                     closest(point, sorted(valid)))
+                                     closest(point, ordered))
         contact_lists[side] = names
 
     pairs = []
