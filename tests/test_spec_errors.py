@@ -130,7 +130,7 @@ def test_missing_mount_body(tmp_path):
     doc = {"name": "bad_mount", "compose": {"base": "b2", "mounts": [{"robot": "z1", "body": "back_plate"}]}}
     path = _write(tmp_path, "bad_mount", doc)
     with pytest.raises(SpecError) as info:
-        load_robot(path).robot_model
+        load_robot(path)
     assert "back_plate" in str(info.value) and "base_link" in str(info.value)
 
 

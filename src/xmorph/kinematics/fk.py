@@ -10,10 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import mujoco
-import pytorch_kinematics as pk
 import pytorch_kinematics.mjcf as pk_mjcf
 import torch
-
 from pytorch_kinematics.transforms import quaternion_to_matrix as quat_to_matrix
 
 # pytorch-kinematics 0.10 keys its joint-type map by mujoco enums but looks it up with plain ints

@@ -45,7 +45,7 @@ class Mount:
     name: str
 
 
-@dataclass
+@dataclass(eq=False)
 class RobotSpec:
     """A fully resolved robot spec. Arrays are in MJCF joint order, shape [n]; angles in rad, SI units.
 
