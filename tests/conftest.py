@@ -1,6 +1,7 @@
 """Shared fixtures: the shipped robots and tasks, loaded once per session."""
 
 import os
+from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("WANDB_MODE", "offline")
@@ -17,3 +18,14 @@ def robot(request):
     from xmorph.spec import load_robot
 
     return load_robot(request.param)
+
+REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference"
+
+
+@pytest.fixture(scope="session")
+def reference_motions():
+    """``../shared/reference/motions`` (sample files of every import format); skips when absent."""
+    path = REFERENCE / "motions"
+    if not path.is_dir():
+        pytest.skip("../shared/reference/motions is absent (a user's fresh clone has no ../shared)")
+    return path

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -169,5 +170,5 @@ class MotionClip:
                 return cls.from_arrays(f["joint_pos"], f["root_pos"], f["root_quat"], robot=str(f["robot"]),
                                        joint_names=[str(j) for j in f["joint_names"]], fps=float(f["fps"]),
                                        name=str(f["name"]), meta=json.loads(str(f["meta"])), source=str(path))
-        except (OSError, ValueError, KeyError) as exc:
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             raise MotionError(f"{path}: cannot read the clip ({exc}) — is the file truncated?") from None
