@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from xmorph.errors import SpecError, SpecErrors
+from xmorph.spec.yaml_io import read_yaml
 
 
 def expand(paths: list[str]) -> list[Path]:
@@ -28,8 +29,14 @@ def check_file(path: Path) -> dict:
         result["kind"] = spec_kind(path)
         if result["kind"] == "robot":
             result["warnings"] = list(load_robot(path).warnings)
-        else:
+        elif result["kind"] == "task":
             load_task(path)
+        else:
+            from xmorph.spec.recipe import load_recipe
+
+            load_recipe(path)
+            for profile in read_yaml(path).get("profiles", {}) or {}:  # every profile must be valid too
+                load_recipe(path, profile)
     except SpecErrors as exc:
         result["errors"] = [str(e) for e in exc.errors]
     except SpecError as exc:

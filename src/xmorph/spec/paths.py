@@ -2,7 +2,8 @@
 
 Search order for a name such as ``go2``: each directory in ``$XMORPH_SPEC_PATH`` (``os.pathsep``
 separated), then ``./specs``, then the specs shipped with xmorph. A directory on the path holds
-``robots/<name>.yaml``, ``tasks/<name>.yaml`` (and later ``recipes``).
+``robots/<name>.yaml``, ``tasks/<name>.yaml`` and ``recipes/<name>.yaml``. Recipes are also found in ``./recipes`` and in the
+recipes shipped with xmorph (the repository's top-level ``recipes/``).
 """
 
 from __future__ import annotations
@@ -12,7 +13,8 @@ from pathlib import Path
 
 from xmorph.errors import SpecError, closest
 
-SHIPPED_SPECS = Path(__file__).resolve().parents[3] / "specs"
+REPO_ROOT = Path(__file__).resolve().parents[3]
+SHIPPED_SPECS = REPO_ROOT / "specs"
 
 
 def spec_dirs() -> list[Path]:
@@ -28,17 +30,25 @@ def spec_dirs() -> list[Path]:
     return out
 
 
+def kind_dirs(kind: str) -> list[Path]:
+    """Folders searched for specs of ``kind`` ('robots', 'tasks' or 'recipes'), in order."""
+    dirs = [d / kind for d in spec_dirs()]
+    if kind == "recipes":
+        dirs[-1:-1] = [Path.cwd() / "recipes"]
+        dirs.append(REPO_ROOT / "recipes")
+    return [d for d in dirs if d.is_dir()]
+
+
 def available(kind: str) -> list[str]:
-    """Names of the specs of ``kind`` ('robots' or 'tasks') on the search path."""
-    names = {p.stem for d in spec_dirs() for p in (d / kind).glob("*.yaml")}
-    return sorted(names)
+    """Names of the specs of ``kind`` ('robots', 'tasks' or 'recipes') on the search path."""
+    return sorted({p.stem for d in kind_dirs(kind) for p in d.glob("*.yaml")})
 
 
 def find_spec(kind: str, name_or_path: str | Path, referrer: str = "", key: str = "") -> Path:
     """Resolve a spec name or a path to an existing YAML file.
 
     Args:
-        kind: 'robots' or 'tasks'.
+        kind: 'robots', 'tasks' or 'recipes'.
         name_or_path: ``go2``, ``specs/robots/go2.yaml`` or a path relative to ``referrer``'s folder.
         referrer, key: the file and key that named it, for the error message.
     """
@@ -51,8 +61,8 @@ def find_spec(kind: str, name_or_path: str | Path, referrer: str = "", key: str 
             if c.is_file():
                 return c.resolve()
     else:
-        for d in spec_dirs():
-            path = d / kind / f"{text}.yaml"
+        for d in kind_dirs(kind):
+            path = d / f"{text}.yaml"
             if path.is_file():
                 return path
     raise SpecError(referrer or text, key, f"no {kind[:-1]} spec {text!r}", closest(text, available(kind)))

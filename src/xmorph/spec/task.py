@@ -144,11 +144,13 @@ def _points(robot: RobotSpec) -> set[str]:
 
 
 def spec_kind(path: str | Path) -> str:
-    """'robot' or 'task', from the file's keys (used by ``xmorph spec check``)."""
+    """'robot', 'task' or 'recipe', from the file's keys (used by ``xmorph spec check``)."""
     data = read_yaml(path)
+    if "task" in data or "extends" in data or "profiles" in data:
+        return "recipe"
     if "family" in data or "correspondences" in data:
         return "task"
     if "mjcf" in data or "compose" in data:
         return "robot"
-    raise SpecError(str(path), "", "neither a robot spec (has 'mjcf' or 'compose') nor a task spec (has 'family')",
-                    "see docs/specs.md")
+    raise SpecError(str(path), "", "neither a robot spec (has 'mjcf' or 'compose'), a task spec (has 'family') "
+                    "nor a recipe (has 'task')", "see docs/specs.md")
