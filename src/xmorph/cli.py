@@ -1,163 +1,28 @@
 """The ``xmorph`` command line. Measuring commands print a table, or one JSON object with ``--json``.
 
 Exit codes: 0 success, 1 a user error (bad spec, file or argument) reported in one paragraph.
+Each command group lives in ``xmorph.commands.<group>`` and adds itself with ``register(subparsers)``.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
+import importlib
 import sys
-from pathlib import Path
-
-from rich.console import Console
-from rich.table import Table
 
 import xmorph  # noqa: F401  (sets MUJOCO_GL before mujoco is imported)
+from xmorph.commands.output import errors
 from xmorph.errors import SpecErrors, XMorphError
 
-console = Console()
-errors = Console(stderr=True)
-
-
-def _emit(payload: dict, as_json: bool, table: Table | None = None) -> None:
-    if as_json:
-        print(json.dumps(payload, indent=2, default=float))
-    elif table is not None:
-        console.print(table)
-
-
-# ---------------------------------------------------------------- spec
-def cmd_spec_check(args) -> int:
-    from xmorph.spec.check import check_files
-
-    results = check_files(args.paths)
-    failed = [r for r in results if not r["ok"]]
-    if args.json:
-        _emit({"files": results, "ok": not failed}, True)
-    else:
-        for r in results:
-            mark = "[green]ok[/green]" if r["ok"] else "[red]error[/red]"
-            console.print(f"{mark}  {r['kind']:<6} {r['file']}")
-            for e in r["errors"]:
-                console.print(f"       [red]{e}[/red]", highlight=False)
-            for w in r["warnings"]:
-                console.print(f"       [yellow]warning:[/yellow] {w}", highlight=False)
-        console.print(f"{len(results) - len(failed)} of {len(results)} spec files valid")
-    return 1 if failed else 0
-
-
-def cmd_spec_init(args) -> int:
-    from xmorph.spec.bootstrap import bootstrap_robot_yaml
-    from xmorph.spec.yaml_io import write_text_atomic
-
-    out = Path(args.out or f"specs/robots/{args.name}.yaml")
-    if out.exists() and not args.force:
-        raise XMorphError(f"{out} exists: pass --force to overwrite it, or --out another path")
-    write_text_atomic(out, bootstrap_robot_yaml(args.mjcf, args.name, out))
-    console.print(f"wrote {out}: review parts, feet and gains, then run `xmorph spec check {out}`")
-    return 0
-
-
-def cmd_spec_info(args) -> int:
-    from xmorph.spec import load_robot
-
-    spec = load_robot(args.robot)
-    info = spec.summary()
-    table = Table(title=f"{spec.name}: {spec.num_joints} joints, {info['total_mass_kg']:.3f} kg, "
-                        f"standing height {spec.nominal_base_height:.4f} m, dt {spec.sim_dt} × {spec.decimation}")
-    for col in ("joint", "part", "lower", "upper", "default", "kp", "kd", "effort"):
-        table.add_column(col, justify="left" if col in ("joint", "part") else "right")
-    part_of = {j: p for p, js in spec.parts.items() for j in js}
-    for j in info["joints"]:
-        table.add_row(j["name"], part_of.get(j["name"], "—"), f"{j['lower']:.4f}", f"{j['upper']:.4f}",
-                      f"{j['default']:.4f}", f"{j['kp']:g}", f"{j['kd']:g}", f"{j['effort_limit']:g}")
-    _emit(info, args.json, table)
-    if not args.json:
-        console.print(f"feet: {', '.join(spec.feet) or '—'}")
-        console.print("end-effectors: " + (", ".join(f"{k} → {v}" for k, v in spec.end_effectors.items()) or "—"))
-        for w in spec.warnings:
-            console.print(f"[yellow]warning:[/yellow] {w}")
-    return 0
-
-
-def cmd_spec_show(args) -> int:
-    from xmorph.spec import available, load_robot, load_task
-    from xmorph.viz import render_robot, render_task, save_png
-
-    name = args.name
-    is_task = name in available("tasks") or (name.endswith(".yaml") and "/tasks/" in str(Path(name).resolve()))
-    if is_task:
-        image = render_task(load_task(name), args.width, args.height)
-    else:
-        image = render_robot(load_robot(name), width=args.width, height=args.height)
-    save_png(image, args.out)
-    console.print(f"wrote {args.out} ({image.shape[1]}×{image.shape[0]})")
-    return 0
-
-
-# ---------------------------------------------------------------- bench
-def cmd_bench_fk(args) -> int:
-    from xmorph.kinematics.bench import bench_fk
-
-    result = bench_fk(args.robot, args.batch, repeats=args.repeats, threads=args.threads)
-    table = Table(title=f"FK throughput, {result['robot']} ({result['frames']} frames), batch {args.batch}")
-    for col in ("method", "configs/s", "ms / batch", "× mj_kinematics"):
-        table.add_column(col, justify="right")
-    for row in result["rows"]:
-        table.add_row(row["method"], f"{row['configs_per_s']:,.0f}", f"{row['ms_per_batch']:.2f}",
-                      f"{row['ratio_vs_mj_kinematics']:.2f}")
-    _emit(result, args.json, table)
-    return 0
-
-
-# ---------------------------------------------------------------- demo
-def cmd_demo(args) -> int:
-    from xmorph.demo import run_demo
-
-    return run_demo(Path(args.out), as_json=args.json, console=console)
+COMMAND_MODULES = ["spec", "metrics", "bench", "demo"]
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="xmorph", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"xmorph {xmorph.__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-
-    spec = sub.add_parser("spec", help="robot and task specs").add_subparsers(dest="spec_command", required=True)
-    p = spec.add_parser("check", help="validate robot/task YAML files (exit 1 if any is invalid)")
-    p.add_argument("paths", nargs="+", help="YAML files or folders (searched recursively)")
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_spec_check)
-    p = spec.add_parser("init", help="bootstrap a robot YAML from an MJCF file")
-    p.add_argument("--mjcf", required=True)
-    p.add_argument("--name", required=True)
-    p.add_argument("--out", help="output YAML (default specs/robots/NAME.yaml)")
-    p.add_argument("--force", action="store_true", help="overwrite an existing file")
-    p.set_defaults(func=cmd_spec_init)
-    p = spec.add_parser("info", help="joints, limits, parts, feet, end-effectors, mass")
-    p.add_argument("robot", help="robot name or YAML path")
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_spec_info)
-    p = spec.add_parser("show", help="render a robot (parts coloured) or a task (source | target) to PNG")
-    p.add_argument("name", help="robot or task name, or YAML path")
-    p.add_argument("--out", required=True)
-    p.add_argument("--width", type=int, default=480)
-    p.add_argument("--height", type=int, default=480)
-    p.set_defaults(func=cmd_spec_show)
-
-    bench = sub.add_parser("bench", help="benchmarks").add_subparsers(dest="bench_command", required=True)
-    p = bench.add_parser("fk", help="batched FK throughput vs mujoco.mj_kinematics in a loop")
-    p.add_argument("--robot", default="go2")
-    p.add_argument("--batch", type=int, default=4096)
-    p.add_argument("--repeats", type=int, default=10)
-    p.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_bench_fk)
-
-    p = sub.add_parser("demo", help="the embedded default job: check, stand-test and render every shipped spec")
-    p.add_argument("--out", default="out/demo")
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_demo)
+    for name in COMMAND_MODULES:
+        importlib.import_module(f"xmorph.commands.{name}").register(sub)
     return parser
 
 
