@@ -152,6 +152,9 @@ class MotionClip:
                 np.savez(handle, format="xmorph", version=FORMAT_VERSION, robot=self.robot,
                          joint_names=np.array(self.joint_names), fps=self.fps, name=self.name,
                          meta=json.dumps(self.meta), **{k: v.numpy() for k, v in self.data.items()})
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the clip the permissions open() would
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
