@@ -33,6 +33,7 @@ RECIPE_KEYS = ("name", "description", "extends", "task", "profiles")
 STAGES: dict[str, str] = {
     "track": "xmorph.track.config:TrackConfig.from_mapping",
     "retarget": "xmorph.retarget.config:RetargetConfig.from_mapping",
+    "correct": "xmorph.correct.config:CorrectConfig.from_mapping",
 }
 
 

@@ -1,0 +1,206 @@
+"""``xmorph train correct``, ``xmorph correct`` and ``xmorph eval references`` (the paper's Table 1 ablation).
+
+``add_train_correct`` and ``add_eval_references`` are called by the ``train`` and ``eval`` groups.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from rich.table import Table
+
+from xmorph.commands.output import console, emit
+from xmorph.errors import XMorphError
+
+# Paper Table 1 (Go2, 33 clips): raw, corrected and the relative reduction, for the bar.
+PAPER_TABLE1 = {
+    "root_speed_p95": (0.915, 0.798, None), "foot_slip": (58.76, 42.76, 27.2), "penetration_p95": (11.34, 6.02, 46.9),
+    "contact_height_err": (6.45, 3.60, 44.2), "floating_err": (3.09, 1.88, 39.3), "joint_acc_p95": (32.61, 28.08, 13.9),
+}
+TABLE1_NAMES = {"root_speed_p95": "Root speed p95", "foot_slip": "Foot slip", "penetration_p95": "Penetration p95",
+                "contact_height_err": "Contact height err.", "floating_err": "Floating err.",
+                "joint_acc_p95": "Joint acc. p95"}
+
+
+def _task(name: str):
+    from xmorph.spec import load_task
+
+    return load_task(name)
+
+
+def cmd_train_correct(args) -> int:
+    from xmorph.correct.config import CorrectConfig
+    from xmorph.correct.data import source_gate
+    from xmorph.correct.train import load_clip_dir, train_corrector
+
+    task = _task(args.task)
+    overrides = {}
+    for flag, key in (("epochs", "train.epochs"), ("seed", "train.seed"), ("device", "train.device"),
+                      ("batch_size", "train.batch_size"), ("threads", "train.threads")):
+        if getattr(args, flag) is not None:
+            overrides[key] = getattr(args, flag)
+    mapping = {}
+    if args.config:
+        from xmorph.spec.yaml_io import read_yaml
+
+        mapping = read_yaml(args.config).get("correct", {})
+    cfg = CorrectConfig.from_mapping(mapping, args.config or "<command line>", "correct", profile=args.profile,
+                                     overrides=overrides)
+    clips = load_clip_dir(args.retarget, robot=task.target.name)
+    gates = None
+    if args.source:
+        sources = {c.name: c for c in load_clip_dir(args.source, robot=task.source.name)}
+        gates = {c.name: source_gate(sources[c.name], task.source, task.source_contacts, cfg.contact)
+                 for c in clips if c.name in sources and sources[c.name].num_frames == c.num_frames
+                 and cfg.contact.source_gate}
+    if not args.json:
+        console.print(f"training the corrector for {task.target.name} on {len(clips)} clips from {args.retarget} "
+                      f"(profile {args.profile}, {cfg.train.epochs} epochs) → {args.out}")
+
+    def progress(r):
+        if not args.json:
+            console.print(f"epoch {r['epoch']:4d}  train {r['train']:.4f}  val {r['val']:.4f}  "
+                          f"lr {r['lr']:.2e}  {r['elapsed_s']:.0f}s", highlight=False)
+
+    summary = train_corrector(clips, task.target, cfg, args.out, resume=args.resume, gates=gates, task=task.name,
+                              progress=progress)
+    summary["source_gated_clips"] = len(gates or {})
+    emit(summary, args.json)
+    if not args.json:
+        console.print(f"best validation loss {summary['best_val']:.4f} in {summary['train_seconds']:.0f} s; "
+                      f"checkpoints in {args.out}")
+    return 0
+
+
+def cmd_correct(args) -> int:
+    from xmorph.correct.feasibility import feasibility_report
+    from xmorph.correct.train import correct_clip, load_clip_dir, load_corrector
+    from xmorph.spec import load_robot
+
+    model, meta = load_corrector(args.checkpoint)
+    spec = load_robot(meta["robot"])
+    clips = load_clip_dir(args.inp, robot=spec.name)
+    out = Path(args.out)
+    rows = []
+    for clip in clips:
+        fixed = correct_clip((model, meta), clip, spec)
+        fixed.save(out / f"{clip.name or 'clip'}.npz")
+        row = {"clip": clip.name, "frames": clip.num_frames}
+        if args.feasibility:
+            row["feasibility"] = feasibility_report(fixed, spec)
+        rows.append(row)
+    if args.feasibility:
+        (out / "feasibility.json").write_text(json.dumps(rows, indent=1, default=float))
+    table = Table(title=f"corrected {len(rows)} clips → {out}")
+    for col in ("clip", "frames") + (("torque max/limit", "unexplained p95 (×mg)", "trackable") if args.feasibility
+                                     else ()):
+        table.add_column(col)
+    for r in rows:
+        extra = ()
+        if args.feasibility:
+            f = r["feasibility"]
+            extra = (f"{f['torque_ratio_max']:.2f}", f"{f['unexplained_force_p95_weight']:.3f}",
+                     "yes" if f["trackable"] else "NO: " + "; ".join(f["reasons"]))
+        table.add_row(r["clip"], str(r["frames"]), *extra)
+    emit({"out": str(out), "clips": rows}, args.json, table)
+    return 0
+
+
+def compare_references(raw_dir, corrected_dir, spec, params=None) -> dict:
+    """Table-1 metrics of the clips in ``raw_dir`` and of their namesakes in ``corrected_dir``, pooled."""
+    try:
+        from xmorph.metrics import reference_metrics_batch
+    except ImportError as exc:  # pragma: no cover - the metrics helper ships with the package
+        raise XMorphError(f"xmorph.metrics.reference_metrics_batch is unavailable ({exc})") from None
+    from xmorph.correct.train import load_clip_dir
+
+    raw = {c.name: c for c in load_clip_dir(raw_dir, robot=spec.name)}
+    fixed = {c.name: c for c in load_clip_dir(corrected_dir, robot=spec.name)}
+    names = sorted(set(raw) & set(fixed))
+    if not names:
+        raise XMorphError(f"no clip names in common between {raw_dir} and {corrected_dir}")
+    a = reference_metrics_batch([raw[n] for n in names], spec, params)
+    b = reference_metrics_batch([fixed[n] for n in names], spec, params)
+    rows = {}
+    for key in TABLE1_NAMES:
+        change = 100.0 * (a[key] - b[key]) / abs(a[key]) if a[key] and math.isfinite(a[key]) else math.nan
+        rows[key] = {"raw": a[key], "corrected": b[key], "reduction_pct": change}
+    return {"clips": len(names), "metrics": rows, "raw_all": a, "corrected_all": b}
+
+
+def paper_bar(rows: dict) -> dict:
+    """Per metric: does the corrected set meet the paper's relative reduction and absolute corrected value?"""
+    out = {}
+    for key, (_, corrected, reduction) in PAPER_TABLE1.items():
+        r = rows[key]
+        if reduction is None:
+            out[key] = {"ok": abs(r["reduction_pct"]) <= 15.0, "rule": "|change| ≤ 15%"}
+        else:
+            out[key] = {"ok": r["reduction_pct"] >= reduction and r["corrected"] <= corrected,
+                        "rule": f"reduction ≥ {reduction}% and corrected ≤ {corrected}"}
+    return out
+
+
+def cmd_eval_references(args) -> int:
+    from xmorph.metrics import REFERENCE_UNITS
+
+    task = _task(args.task)
+    result = compare_references(args.raw, args.corrected, task.target)
+    result["bar"] = paper_bar(result["metrics"])
+    result["task"] = task.name
+    table = Table(title=f"{task.name}: reference quality on {result['clips']} matched clips (paper Table 1 layout)")
+    table.add_column("Method")
+    for key in TABLE1_NAMES:
+        table.add_column(f"{TABLE1_NAMES[key]} ({REFERENCE_UNITS[key]})", justify="right")
+    m = result["metrics"]
+    table.add_row("Raw", *[f"{m[k]['raw']:.3f}" for k in TABLE1_NAMES])
+    table.add_row("Corrected", *[f"{m[k]['corrected']:.3f}" for k in TABLE1_NAMES])
+    table.add_row("Relative change", *[f"{m[k]['reduction_pct']:.1f}%" for k in TABLE1_NAMES])
+    table.add_row("Paper bar met", *["yes" if result["bar"][k]["ok"] else "no" for k in TABLE1_NAMES])
+    if args.figure:
+        from xmorph.correct.figures import ablation_figure
+
+        result["figure"] = str(ablation_figure(result, args.figure))
+    emit(result, args.json, table)
+    return 0
+
+
+def add_train_correct(train_subparsers) -> None:
+    p = train_subparsers.add_parser("correct", help="train the physics-aware corrector on raw robot references")
+    p.add_argument("--task", required=True, help="task spec (its target robot is corrected)")
+    p.add_argument("--retarget", required=True, help="directory of raw robot clips (.npz), e.g. a retarget run")
+    p.add_argument("--out", required=True, help="run directory for checkpoints and logs")
+    p.add_argument("--profile", default="full", help="quick | full | authors (authors' loss weights)")
+    p.add_argument("--config", help="recipe YAML whose correct: section overrides the defaults")
+    p.add_argument("--source", help="directory of the source (G1) clips, same names: gates skating/grounding")
+    p.add_argument("--resume", action="store_true", help="continue from OUT/last.pt")
+    p.add_argument("--epochs", type=int)
+    p.add_argument("--batch-size", type=int)
+    p.add_argument("--seed", type=int)
+    p.add_argument("--threads", type=int)
+    p.add_argument("--device")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_train_correct)
+
+
+def register(sub) -> None:
+    p = sub.add_parser("correct", help="correct raw robot references with a trained corrector")
+    p.add_argument("--checkpoint", required=True, help="corrector run directory or .pt file")
+    p.add_argument("--in", dest="inp", required=True, help="directory of raw clips (.npz)")
+    p.add_argument("--out", required=True, help="directory for the corrected clips")
+    p.add_argument("--feasibility", action="store_true",
+                   help="inverse-dynamics feasibility report per clip (torques vs limits, friction cones)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_correct)
+
+
+def add_eval_references(eval_subparsers) -> None:
+    p = eval_subparsers.add_parser("references", help="raw vs corrected reference quality (paper Table 1)")
+    p.add_argument("--task", required=True)
+    p.add_argument("--raw", required=True, help="directory of raw clips")
+    p.add_argument("--corrected", required=True, help="directory of corrected clips (same names)")
+    p.add_argument("--figure", help="write a bar chart (PNG) of the relative changes")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_eval_references)

@@ -1,0 +1,183 @@
+"""Corrector configuration: dataclasses whose defaults are the paper's Appendix C (network) and Table 9
+(loss weights); the authors' released code uses other weights, kept as the ``authors`` preset.
+
+A recipe's ``correct:`` section maps onto :class:`CorrectConfig` (sections ``model``, ``loss``,
+``contact``, ``train`` and ``profiles``) through :meth:`CorrectConfig.from_mapping`; an unknown key is a
+:class:`~xmorph.errors.SpecError` naming the file, the key and the valid keys. See ``docs/corrector.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Any
+
+from xmorph.errors import SpecError
+
+
+@dataclass
+class ModelConfig:
+    """Temporal residual network (paper Appendix C; bounds from the authors' corrector.yaml)."""
+
+    num_blocks: int = 6          # residual 1-D conv blocks, dilation 2^(i mod 3)
+    hidden: int = 192
+    kernel_size: int = 5
+    dropout: float = 0.1
+    joint_delta_max: float = 1.0      # rad, bound of the joint residual (tanh × bound)
+    root_pos_delta_max: float = 1.0   # m, bound of the root-position residual
+    yaw_delta_max: float = 0.25       # rad, bound of the heading residual
+    correct_root_xy: bool = True      # False freezes that root channel to the input
+    correct_root_z: bool = True
+    correct_yaw: bool = True
+
+
+@dataclass
+class LossConfig:
+    """Loss weights λ (paper Table 9)."""
+
+    preserve_joints: float = 10.0
+    preserve_root_vel_xy: float = 0.5
+    preserve_root_vel_z: float = 1.0
+    preserve_yaw_rate: float = 0.5
+    smooth_residual: float = 0.05
+    smooth_joint_vel: float = 0.05
+    smooth_joint_acc: float = 0.05
+    skating: float = 1.0
+    grounding: float = 25.0
+    joint_limits: float = 0.01
+
+
+# The authors' configs/models/corrector.yaml (commit 051dd214): no joint vel/acc terms, other weights.
+AUTHORS_LOSS = dict(preserve_joints=10.0, preserve_root_vel_xy=0.1, preserve_root_vel_z=0.75, preserve_yaw_rate=0.5,
+                    smooth_residual=0.5, smooth_joint_vel=0.0, smooth_joint_acc=0.0, skating=2.5, grounding=25.0,
+                    joint_limits=0.01)
+
+
+@dataclass
+class ContactConfig:
+    """The soft contact rule c = exp(−(max(h, 0)/ground_margin)²) · exp(−(u/contact_speed)²), smoothed.
+
+    h is the height of a foot's contact surface above the ground (m; the foot point minus its resting
+    height, e.g. the foot-sphere radius), u its horizontal speed (m/s). Contact is estimated on the
+    corrector's *input* and is not differentiated through.
+    """
+
+    ground_margin: float = 0.025      # m, σ of the height factor (authors' corrector)
+    contact_speed: float = 1.0        # m/s, σ of the speed factor (0 = height only, as the authors)
+    ground_height: float = 0.0        # m, z of the floor
+    smooth_passes: int = 1            # passes of the [0.25, 0.5, 0.25] temporal filter
+    source_gate: bool = True          # gate skating/grounding by the source clip's contact when one is given
+
+
+@dataclass
+class TrainConfig:
+    """Optimisation (authors' corrector.yaml: whole clips, batch 4, 100 epochs, AdamW 3e-4 / 1e-5, cosine)."""
+
+    batch_size: int = 4
+    epochs: int = 100
+    lr: float = 3e-4
+    weight_decay: float = 1e-5
+    grad_clip: float = 1.0
+    val_fraction: float = 0.1
+    max_frames: int = 0           # 0 = whole clips; else clips longer than this are cut into pieces
+    time_budget_s: float = 0.0    # 0 = none; else stop after this many seconds (the last epoch finishes)
+    seed: int = 42
+    threads: int = 0              # torch intra-op threads; 0 = torch's default
+    device: str = "auto"
+    log_every: int = 1            # epochs between progress lines
+    wandb: str = "off"            # off | offline | online
+
+
+SECTIONS = {"model": ModelConfig, "loss": LossConfig, "contact": ContactConfig, "train": TrainConfig}
+
+# Profiles overlay the sections. "quick" was sized on the 2-core CPU (docs/corrector.md).
+PROFILES: dict[str, dict[str, dict[str, Any]]] = {
+    "full": {},
+    "quick": {"train": dict(epochs=30, max_frames=240, time_budget_s=270.0), "model": dict(hidden=96)},
+    "authors": {"loss": AUTHORS_LOSS},
+}
+
+
+@dataclass
+class CorrectConfig:
+    model: ModelConfig = field(default_factory=ModelConfig)
+    loss: LossConfig = field(default_factory=LossConfig)
+    contact: ContactConfig = field(default_factory=ContactConfig)
+    train: TrainConfig = field(default_factory=TrainConfig)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "CorrectConfig":
+        """Inverse of :meth:`to_dict` (checkpoints); keys unknown to this version are dropped."""
+        out = cls()
+        for name, kind in SECTIONS.items():
+            valid = {f.name for f in fields(kind)}
+            setattr(out, name, kind(**{k: v for k, v in (data.get(name) or {}).items() if k in valid}))
+        return out
+
+    @classmethod
+    def from_mapping(cls, mapping: dict[str, Any] | None, file: str = "<recipe>", key: str = "correct", *,
+                     profile: str | None = None, overrides: dict[str, Any] | None = None) -> "CorrectConfig":
+        """A config from a recipe's ``correct:`` mapping.
+
+        Precedence (lowest first): dataclass defaults, the built-in ``profile``, the mapping's sections,
+        the mapping's ``profiles.<profile>``, then ``overrides`` ({"train.epochs": 2, ...}).
+        """
+        data = dict(mapping or {})
+        if not isinstance(mapping or {}, dict):
+            raise SpecError(file, key, f"expected a mapping, got {mapping!r}")
+        valid_top = [*SECTIONS, "profiles"]
+        for name in data:
+            if name not in valid_top:
+                raise SpecError(file, f"{key}.{name}", "unknown key", f"valid: {', '.join(valid_top)}")
+        own = data.get("profiles") or {}
+        if not isinstance(own, dict):
+            raise SpecError(file, f"{key}.profiles", f"expected a mapping, got {own!r}")
+        if profile is not None and profile not in PROFILES and profile not in own:
+            raise SpecError(file, f"{key}.profiles", f"unknown profile {profile!r}",
+                            f"valid: {', '.join(sorted(set(PROFILES) | set(own)))}")
+        for name, layer in own.items():
+            _check_layer(layer, file, f"{key}.profiles.{name}")
+        cfg = cls()
+        layers = [(PROFILES.get(profile or "", {}), f"{key}"), ({k: data[k] for k in SECTIONS if k in data}, key),
+                  (own.get(profile or "", {}) or {}, f"{key}.profiles.{profile}")]
+        for layer, where in layers:
+            _check_layer(layer, file, where)
+            for section, values in layer.items():
+                setattr(cfg, section, _apply(getattr(cfg, section), values, file, f"{where}.{section}"))
+        for dotted, value in (overrides or {}).items():
+            section, _, name = dotted.partition(".")
+            if section not in SECTIONS:
+                raise SpecError(file, dotted, "unknown section", f"valid: {', '.join(SECTIONS)}")
+            setattr(cfg, section, _apply(getattr(cfg, section), {name: value}, file, f"{key}.{section}"))
+        return cfg
+
+
+def _check_layer(layer, file: str, where: str) -> None:
+    if not isinstance(layer, dict):
+        raise SpecError(file, where, f"expected a mapping, got {layer!r}")
+    for section, values in layer.items():
+        if section not in SECTIONS:
+            raise SpecError(file, f"{where}.{section}", "unknown key", f"valid: {', '.join(SECTIONS)}")
+        if not isinstance(values, dict):
+            raise SpecError(file, f"{where}.{section}", f"expected a mapping, got {values!r}")
+
+
+def _apply(obj, values: dict[str, Any], file: str, prefix: str):
+    valid = {f.name for f in fields(obj)}
+    changes = {}
+    for name, value in values.items():
+        if name not in valid:
+            raise SpecError(file, f"{prefix}.{name}", "unknown key", f"valid: {', '.join(sorted(valid))}")
+        default = getattr(obj, name)
+        kind = type(default)
+        if kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if not isinstance(value, kind) or (kind is not bool and isinstance(value, bool)):
+            raise SpecError(file, f"{prefix}.{name}", f"expected a {kind.__name__}, got {value!r}",
+                            f"e.g. {name}: {default!r}")
+        if kind in (int, float) and value < 0:
+            raise SpecError(file, f"{prefix}.{name}", f"must be ≥ 0, got {value!r}")
+        changes[name] = value
+    return replace(obj, **changes)

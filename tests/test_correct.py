@@ -1,0 +1,209 @@
+"""Corrector: config, every loss term (zero exactly when it should be), the module, training, inference,
+feasibility and the commands."""
+
+import math
+
+import pytest
+import torch
+
+from xmorph.correct.config import AUTHORS_LOSS, CorrectConfig, LossConfig
+from xmorph.errors import SpecError
+
+B, T, N = 2, 12, 3
+
+
+@pytest.fixture(scope="module")
+def go2():
+    from xmorph.spec import load_robot
+
+    return load_robot("go2")
+
+
+def standing(spec, frames=20, dz=0.0, name="stand"):
+    from xmorph.motion.clip import MotionClip
+
+    q = torch.as_tensor(spec.default_pose, dtype=torch.float64).expand(frames, -1)
+    p = torch.tensor([0.3, -0.2, spec.nominal_base_height + dz], dtype=torch.float64).expand(frames, 3)
+    quat = torch.tensor([1.0, 0.0, 0.0, 0.0], dtype=torch.float64).expand(frames, 4)
+    return MotionClip.from_arrays(q, p, quat, robot=spec.name, joint_names=spec.joint_names, fps=30.0, name=name)
+
+
+# ---------------------------------------------------------------------------------------------- config
+def test_config_defaults_are_table9_and_appendix_c():
+    cfg = CorrectConfig()
+    assert (cfg.model.num_blocks, cfg.model.hidden, cfg.model.kernel_size, cfg.model.dropout) == (6, 192, 5, 0.1)
+    assert (cfg.model.joint_delta_max, cfg.model.root_pos_delta_max, cfg.model.yaw_delta_max) == (1.0, 1.0, 0.25)
+    assert vars(cfg.loss) == dict(preserve_joints=10.0, preserve_root_vel_xy=0.5, preserve_root_vel_z=1.0,
+                                  preserve_yaw_rate=0.5, smooth_residual=0.05, smooth_joint_vel=0.05,
+                                  smooth_joint_acc=0.05, skating=1.0, grounding=25.0, joint_limits=0.01)
+    assert (cfg.train.batch_size, cfg.train.epochs, cfg.train.lr, cfg.train.weight_decay) == (4, 100, 3e-4, 1e-5)
+    assert cfg.contact.ground_margin == 0.025
+    authors = CorrectConfig.from_mapping({}, profile="authors")
+    assert vars(authors.loss) == AUTHORS_LOSS
+
+
+def test_config_from_mapping_and_errors():
+    cfg = CorrectConfig.from_mapping({"loss": {"skating": 2}, "profiles": {"quick": {"train": {"epochs": 3}}}},
+                                     "r.yaml", "correct", profile="quick")
+    assert cfg.loss.skating == 2.0 and cfg.train.epochs == 3 and cfg.model.hidden == 96
+    with pytest.raises(SpecError, match=r"correct\.loss\.skatin: unknown key.*valid:.*skating"):
+        CorrectConfig.from_mapping({"loss": {"skatin": 1.0}}, "r.yaml", "correct")
+    with pytest.raises(SpecError, match=r"correct\.modell: unknown key"):
+        CorrectConfig.from_mapping({"modell": {}}, "r.yaml", "correct")
+    with pytest.raises(SpecError, match="expected a int"):
+        CorrectConfig.from_mapping({"train": {"epochs": "many"}}, "r.yaml", "correct")
+    assert CorrectConfig.from_dict(cfg.to_dict()) == cfg
+
+
+# ---------------------------------------------------------------------------------------------- losses
+def test_loss_terms_zero_exactly_when_they_should():
+    from xmorph.correct import losses as L
+
+    mask = torch.ones(B, T)
+    q = torch.randn(B, T, N)
+    assert L.joint_preservation(q, q, mask) == 0 and L.joint_preservation(q + 0.1, q, mask) > 0
+    lin = torch.linspace(0, 1, T)[None, :, None].expand(B, T, N)
+    assert L.joint_velocity_smoothness(torch.ones(B, T, N), mask) == 0 and L.joint_velocity_smoothness(lin, mask) > 0
+    assert L.joint_acceleration_smoothness(lin, mask) < 1e-12 and L.joint_acceleration_smoothness(lin ** 2, mask) > 0
+    assert L.residual_smoothness(torch.full((B, T, N), 0.3), mask) == 0 and L.residual_smoothness(q, mask) > 0
+    lo, hi = -torch.ones(N), torch.ones(N)
+    assert L.joint_limit_violation(q.clamp(-1, 1), lo, hi, mask) == 0
+    assert L.joint_limit_violation(q.clamp(-1, 1) + 2.5, lo, hi, mask) > 0
+    # root velocities: constant xyz offset preserves them, a changed speed or yaw rate does not
+    pos = torch.cumsum(torch.rand(B, T, 3), 1)
+    yaw = torch.cumsum(0.1 * torch.rand(B, T), 1)
+    assert all(t.abs() < 1e-10 for t in L.root_velocity_preservation(pos + 0.4, yaw, pos, yaw, 30.0, mask))
+    xy, z, w = L.root_velocity_preservation(pos * torch.tensor([1.1, 1.0, 1.0]), yaw + 0.0, pos, yaw, 30.0, mask)
+    assert xy > 0 and z.abs() < 1e-10 and w.abs() < 1e-10
+    assert L.root_velocity_preservation(pos, yaw * 1.5, pos, yaw, 30.0, mask)[2] > 0
+    # skating: weighted feet that keep their xy → 0; a sliding weighted foot → > 0; unweighted sliding → 0
+    feet = torch.zeros(B, T, 2, 3)
+    slide = feet.clone()
+    slide[:, :, 0, 0] = torch.linspace(0, 1, T)
+    weight = torch.tensor([1.0, 0.0]).expand(B, T, 2)
+    assert L.foot_skating(feet, weight, 30.0, mask) == 0
+    assert math.isclose(float(L.foot_skating(slide, weight, 30.0, mask)), 30.0 / (T - 1), rel_tol=1e-5)
+    assert L.foot_skating(slide, weight.flip(-1), 30.0, mask) == 0
+    # grounding: weighted feet at h = 0 → 0; floating or penetrating → > 0
+    h = torch.zeros(B, T, 2)
+    assert L.grounding(h, weight, mask) == 0
+    assert L.grounding(h + 0.02, weight, mask) > 0 and L.grounding(h - 0.02, weight, mask) > 0
+    # padding is ignored
+    pad = mask.clone()
+    pad[:, T // 2:] = 0
+    q2 = q.clone()
+    q2[:, T // 2:] += 5
+    assert L.joint_preservation(q2, q, pad) == 0
+
+
+def test_soft_contact_rule():
+    from xmorph.correct.config import ContactConfig
+    from xmorph.correct.losses import soft_contact
+
+    cfg = ContactConfig(smooth_passes=0, contact_speed=0.0)
+    h = torch.tensor([[[-0.01, 0.0, 0.025, 0.05]]])
+    c = soft_contact(h, None, cfg)[0, 0]
+    assert torch.allclose(c, torch.tensor([1.0, 1.0, math.exp(-1), math.exp(-4)]))
+    moving = soft_contact(torch.zeros(1, 1, 1), torch.ones(1, 1, 1), ContactConfig(smooth_passes=0))
+    assert math.isclose(float(moving), math.exp(-1), rel_tol=1e-6)
+
+
+def test_corrector_loss_zero_on_a_clean_standing_clip(go2):
+    from xmorph.correct import CorrectorLoss, make_corrector, prepare_batch
+    from xmorph.correct.losses import LOSS_TERMS, total_loss
+
+    td = prepare_batch([standing(go2)], go2)
+    out = CorrectorLoss(go2, LossConfig())(make_corrector(go2)(td))
+    assert set(out.keys()) == {f"loss_{t}" for t in LOSS_TERMS} | {"raw"}
+    assert float(total_loss(out).detach()) < 1e-6  # the nominal height is rounded to 0.1 mm
+    sunk = prepare_batch([standing(go2, dz=-0.05)], go2)
+    assert float(CorrectorLoss(go2)(make_corrector(go2)(sunk))["raw", "grounding"]) == pytest.approx(0.05 ** 2,
+                                                                                                      abs=2e-5)
+
+
+# ---------------------------------------------------------------------------------------------- module
+def test_module_identity_at_start_bounded_and_frozen(go2):
+    from xmorph.correct import IN_KEYS, OUT_KEYS, make_corrector, prepare_batch
+    from xmorph.correct.config import ModelConfig
+
+    td = prepare_batch([standing(go2, 16), standing(go2, 10, dz=0.02)], go2)
+    module = make_corrector(go2, ModelConfig(hidden=16, num_blocks=2))
+    assert module.in_keys == IN_KEYS and module.out_keys == OUT_KEYS
+    out = module(td.clone())
+    assert torch.equal(out["corrected", "joint_pos"], td["joint_pos"])
+    assert torch.allclose(out["corrected", "root_quat"], td["root_quat"])
+    net = module.module
+    torch.nn.init.normal_(net.out.weight, std=100.0)
+    cfg = ModelConfig(hidden=16, num_blocks=2, correct_root_xy=False, correct_yaw=False)
+    frozen = make_corrector(go2, cfg)
+    frozen.module.load_state_dict(net.state_dict(), strict=False)
+    frozen.module.out.load_state_dict(net.out.state_dict())
+    big = module(td.clone())["residual"]
+    assert big.abs().amax((0, 1))[:12].max() <= 1.0 + 1e-6 and big[..., 12:15].abs().max() <= 1.0 + 1e-6
+    assert big[..., 15].abs().max() <= 0.25 + 1e-6 and big[..., :12].abs().max() > 0.5
+    assert (big[1, 10:] == 0).all()  # padded frames are not edited
+    f = frozen(td.clone())
+    assert torch.equal(f["corrected", "root_pos"][..., :2], td["root_pos"][..., :2])
+    from xmorph.correct.losses import heading
+
+    assert torch.allclose(heading(f["corrected", "root_quat"]), heading(td["root_quat"]), atol=1e-6)
+
+
+# ---------------------------------------------------------------------------------------------- training
+def test_train_two_steps_resume_and_correct_clip(go2, tmp_path):
+    from xmorph.correct import correct_clip, load_corrector, train_corrector
+    from xmorph.correct.synthetic import clean_gait, corrupt
+
+    clean = clean_gait(go2, speed=0.4, seconds=1.0, name="g")
+    clips = [corrupt(clean, seed=s, name=f"c{s}") for s in range(2)]
+    cfg = CorrectConfig.from_mapping({"model": {"hidden": 16, "num_blocks": 2}, "train": {"epochs": 1,
+                                                                                        "batch_size": 1}})
+    lines = []
+    s1 = train_corrector(clips, go2, cfg, tmp_path / "run", progress=lines.append)
+    assert s1["epochs"] == 1 and (tmp_path / "run" / "last.pt").exists() and (tmp_path / "run" / "best.pt").exists()
+    assert lines and math.isfinite(lines[0]["train"])
+    cfg.train.epochs = 2
+    s2 = train_corrector(clips, go2, cfg, tmp_path / "run", resume=True)
+    assert s2["epochs"] == 2
+    model, meta = load_corrector(tmp_path / "run" / "last.pt")
+    assert meta["robot"] == "go2" and meta["epoch"] == 2
+    fixed = correct_clip(tmp_path / "run", clips[0])
+    assert fixed.num_frames == clips[0].num_frames and fixed.meta["corrected"]
+
+
+# ---------------------------------------------------------------------------------------------- feasibility
+def test_feasibility_standing_is_trackable_floating_is_not(go2):
+    from xmorph.correct.feasibility import feasibility_report
+
+    ok = feasibility_report(standing(go2, 10), go2)
+    assert ok["trackable"] and ok["grf_z_mean_weight"] == pytest.approx(1.0, abs=0.02)
+    assert ok["torque_ratio_max"] < 1.0
+    floating = feasibility_report(standing(go2, 10, dz=0.2), go2)
+    assert not floating["trackable"] and floating["no_contact_fraction"] == 1.0
+    assert floating["unexplained_force_p95_weight"] == pytest.approx(1.0, abs=0.02)
+
+
+# ---------------------------------------------------------------------------------------------- commands
+def test_commands_train_correct_eval(go2, tmp_path, capsys):
+    import json
+
+    from xmorph.commands import correct as cmd
+    from xmorph.correct.synthetic import clean_gait, corrupt
+
+    clean = clean_gait(go2, speed=0.4, seconds=1.0, name="g")
+    for s in range(2):
+        corrupt(clean, seed=s, name=f"c{s}").save(tmp_path / "raw" / f"c{s}.npz")
+    from xmorph.cli import main
+
+    run = lambda *argv: main(list(argv))
+    assert run("train", "correct", "--task", "go2_locomotion", "--retarget", str(tmp_path / "raw"), "--out",
+               str(tmp_path / "run"), "--profile", "quick", "--epochs", "1", "--json") == 0
+    capsys.readouterr()
+    assert run("correct", "--checkpoint", str(tmp_path / "run"), "--in", str(tmp_path / "raw"), "--out",
+               str(tmp_path / "fixed"), "--feasibility", "--json") == 0
+    rows = json.loads(capsys.readouterr().out)["clips"]
+    assert len(rows) == 2 and "trackable" in rows[0]["feasibility"]
+    assert run("eval", "references", "--task", "go2_locomotion", "--raw", str(tmp_path / "raw"), "--corrected",
+               str(tmp_path / "fixed"), "--json") == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["clips"] == 2 and set(result["metrics"]) == set(cmd.TABLE1_NAMES)
