@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib
+
 from rich.table import Table
 
 from xmorph.commands.output import emit
@@ -21,8 +23,14 @@ def cmd_bench_fk(args) -> int:
     return 0
 
 
+# (command module, function adding its `bench` subcommand), besides `fk` defined here
+BENCHES = [("causal", "add_bench_causal")]
+
+
 def register(sub) -> None:
     bench = sub.add_parser("bench", help="benchmarks").add_subparsers(dest="bench_command", required=True)
+    for module, function in BENCHES:
+        getattr(importlib.import_module(f"xmorph.commands.{module}"), function)(bench)
     p = bench.add_parser("fk", help="batched FK throughput vs mujoco.mj_kinematics in a loop")
     p.add_argument("--robot", default="go2")
     p.add_argument("--batch", type=int, default=4096)

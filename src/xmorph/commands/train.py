@@ -5,7 +5,7 @@ from __future__ import annotations
 import importlib
 
 # (command module, function adding its `train` subcommand)
-TRAINERS = [("correct", "add_train_correct")]
+TRAINERS = [("correct", "add_train_correct"), ("causal", "add_train_causal")]
 
 
 def register(sub) -> None:

@@ -34,6 +34,7 @@ STAGES: dict[str, str] = {
     "track": "xmorph.track.config:TrackConfig.from_mapping",
     "retarget": "xmorph.retarget.config:RetargetConfig.from_mapping",
     "correct": "xmorph.correct.config:CorrectConfig.from_mapping",
+    "causal": "xmorph.causal.config:CausalConfig.from_mapping",
 }
 
 

@@ -1,0 +1,155 @@
+"""Streaming runtime, wire schema and ZMQ transport (real sockets on 127.0.0.1, every wait bounded)."""
+
+import copy
+import threading
+
+import numpy as np
+import pytest
+import torch
+from tensordict import TensorDict
+
+from xmorph.causal import build_student
+from xmorph.causal.config import ModelConfig
+from xmorph.causal.data import causal_source_features, synthetic_pairs
+from xmorph.causal.trainer import fit_stats
+from xmorph.interfaces import CausalRetargeter, Frame, MessageError, clip_frames, decode, encode
+from xmorph.interfaces.zmq_io import SOURCE_TOPIC, Publisher, collect, replay, run_bridge
+
+ENDPOINT = "tcp://127.0.0.1:*"
+
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.fixture(scope="module")
+def toy():
+    torch.manual_seed(0)
+    pairs, limits = synthetic_pairs(num_clips=2, frames=60)
+    src, tgt = fit_stats(pairs, False)
+    student = build_student(src.mean.numel(), tgt.mean.numel(),
+                            ModelConfig(history=8, conv_channels=16, gru_hidden=32, head_hidden=32)).eval()
+    meta = {"fps": 30.0, "source_joints": pairs[0].source.joint_names, "target_joints": pairs[0].target.joint_names,
+            "limits": (limits * 10).tolist(), "start_height": 0.4}
+    return pairs, student, src, tgt, meta
+
+
+def make(toy):
+    _, student, src, tgt, meta = toy
+    return CausalRetargeter(student, src, tgt, meta)
+
+
+def frame(seq, ts, n=6, value=0.1):
+    return Frame("g1_frame", seq, ts, np.array([0.0, 0, 0.75]), np.array([0.0, 0, 0, 1]), np.full(n, value))
+
+
+@pytest.mark.parametrize("encoding", ["json", "binary"])
+def test_schema_roundtrip(encoding):
+    f = Frame("robot_ref", 7, 1.25, np.array([1.0, 2, 3]), np.array([0.0, 0, 0.6, 0.8]), np.linspace(-1, 1, 12))
+    back = decode(encode(f, encoding))
+    assert (back.kind, back.seq, back.timestamp) == ("robot_ref", 7, 1.25)
+    np.testing.assert_allclose(back.dof_pos, f.dof_pos, atol=1e-6)
+    np.testing.assert_allclose(back.root_rot, f.root_rot, atol=1e-6)
+
+
+@pytest.mark.parametrize("payload", [b"", b"{", b'{"schema": "xmorph.stream", "version": 2}', b"XM\x01",
+                                     b'{"schema": "xmorph.stream", "version": 1, "kind": "g1_frame", "seq": 0}',
+                                     b"garbage", encode(frame(0, 0.0), "binary")[:-4],
+                                     encode(frame(0, 0.0, value=float("nan")), "json"),
+                                     encode(frame(0, 0.0, value=float("nan")), "binary")])
+def test_malformed_messages_raise(payload):
+    with pytest.raises(MessageError):
+        decode(payload)
+
+
+def test_runtime_matches_the_module(toy):
+    pairs, student, src, tgt, _ = toy
+    clip = pairs[0].source
+    rt = make(toy)
+    outs = [rt.step(f) for f in clip_frames(clip)]
+    x = src.normalize(causal_source_features(clip)).float()
+    with torch.no_grad():
+        td = student.set_recurrent_mode(True)(TensorDict({"source": x[None]}, [1, x.shape[0]]))
+    ref = tgt.denormalize(td["target"][0].double()).numpy()
+    got = np.stack([o.dof_pos for o in outs])
+    np.testing.assert_allclose(got, ref[:, :4], atol=1e-4)
+    assert rt.faults == {} and all(o.is_finite() for o in outs)
+
+
+def test_runtime_faults(toy):
+    rt = make(toy)
+    assert rt.step(frame(0, 0.0)) is not None
+    assert rt.step(frame(1, 1 / 30)) is not None
+    assert rt.step(frame(1, 1 / 30)) is None                       # duplicate
+    assert rt.step(frame(2, 0.5 / 30)) is None                     # out of order
+    assert rt.step(frame(4, 3 / 30)) is not None                   # two dropped
+    assert rt.step(frame(5, 4 / 30, value=float("nan"))) is None   # NaN input
+    assert rt.step(frame(5, 4 / 30, n=3)) is None                  # wrong dof count
+    assert rt.step(frame(0, 0.0)) is not None                      # the source restarted
+    assert rt.faults == {"duplicate": 1, "out_of_order": 1, "dropped": 1, "nonfinite_input": 1, "wrong_dof": 1,
+                         "restart": 1}
+    _, student, src, tgt, meta = toy
+    bad = CausalRetargeter(copy.deepcopy(student), src, tgt, meta)
+    with torch.no_grad():
+        for p in bad.net.head.parameters():
+            p.fill_(float("nan"))
+    assert bad.step(frame(0, 0.0)) is None and bad.faults["nonfinite_output"] == 1
+
+
+def _pipeline(rt, source_frames, rate, encoding, inject=None):
+    """replay (thread) → bridge (thread) → collector (here); returns (references, bridge stats, replay stats)."""
+    src_pub = Publisher(ENDPOINT, SOURCE_TOPIC, encoding)
+    from xmorph.interfaces.zmq_io import REF_TOPIC
+
+    ref_pub = Publisher(ENDPOINT, REF_TOPIC, encoding)
+    result = {}
+    bridge = threading.Thread(target=lambda: result.setdefault("bridge", run_bridge(
+        rt, src_pub.endpoint, "", encoding, idle_timeout_s=1.0, first_timeout_s=10.0, wait_output_s=5.0,
+        publisher=ref_pub)), daemon=True)
+
+    def source():
+        if inject:
+            src_pub.wait_for_subscriber(5.0)
+            for payload in inject:
+                src_pub.send_raw(payload)
+        result["replay"] = replay(source_frames, "", rate, encoding, publisher=src_pub)
+
+    feeder = threading.Thread(target=source, daemon=True)
+    bridge.start()
+    feeder.start()
+    refs = collect(ref_pub.endpoint, max_frames=len(source_frames), idle_timeout_s=2.0, first_timeout_s=10.0)
+    feeder.join(10)
+    bridge.join(10)
+    assert not bridge.is_alive() and not feeder.is_alive()
+    src_pub.close()
+    ref_pub.close()
+    return refs, result["bridge"], result["replay"]
+
+
+@pytest.mark.parametrize("encoding", ["binary", "json"])
+def test_zmq_pipeline_unthrottled_with_faults(toy, encoding):
+    pairs = toy[0]
+    frames = clip_frames(pairs[0].source)
+    restart = clip_frames(pairs[1].source)[:20]                     # the source restarts: seq and time from 0
+    dup = frames[29]
+    stream = frames[:30] + [dup] + frames[30:] + restart
+    junk = [b"junk", b'{"schema": "xmorph.stream"}', encode(frame(0, 0.0, value=float("nan")), encoding)]
+    rt = make(toy)
+    refs, stats, sent = _pipeline(rt, stream, 0.0, encoding, inject=junk)
+    assert sent.published == len(stream)
+    assert stats.received == len(stream) + len(junk)
+    assert stats.malformed == 3 and rt.faults["duplicate"] == 1 and rt.faults["restart"] == 1
+    assert len(refs) == len(frames) + len(restart) == stats.published
+    assert all(r.is_finite() for r in refs)
+    assert [r.seq for r in refs] == [f.seq for f in frames] + [f.seq for f in restart]
+
+
+def test_zmq_pipeline_30hz_loses_nothing(toy):
+    frames = clip_frames(toy[0][0].source)[:30]
+    refs, stats, sent = _pipeline(make(toy), frames, 30.0, "binary")
+    assert [r.seq for r in refs] == list(range(30)) and stats.faults == {}
+    assert 0.8 < sent.elapsed_s < 2.0
