@@ -24,7 +24,7 @@ def cmd_bench_fk(args) -> int:
 
 
 # (command module, function adding its `bench` subcommand), besides `fk` defined here
-BENCHES = [("causal", "add_bench_causal")]
+BENCHES = [("causal", "add_bench_causal"), ("track", "add_bench_env")]
 
 
 def register(sub) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import importlib
 
 # (command module, function adding its `train` subcommand)
-TRAINERS = [("correct", "add_train_correct"), ("causal", "add_train_causal")]
+TRAINERS = [("correct", "add_train_correct"), ("causal", "add_train_causal"), ("track", "add_train_tracker")]
 
 
 def register(sub) -> None:

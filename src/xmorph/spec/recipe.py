@@ -86,8 +86,8 @@ def _resolved_mapping(path: Path, seen: tuple[Path, ...] = ()) -> dict:
     return merged
 
 
-def load_recipe(name_or_path: str | Path, profile: str | None = None) -> Recipe:
-    """Load a recipe (``extends`` resolved, ``profile`` applied) and validate every stage section it has."""
+def load_recipe(name_or_path: str | Path, profile: str | None = None, validate: bool = True) -> Recipe:
+    """Load a recipe (``extends`` resolved, ``profile`` applied); ``validate`` builds every stage's config now."""
     path = find_spec("recipes", name_or_path)
     data = _resolved_mapping(path)
     profiles = data.get("profiles", {}) or {}
@@ -111,8 +111,9 @@ def load_recipe(name_or_path: str | Path, profile: str | None = None) -> Recipe:
             raise SpecError(str(path), stage, f"expected a mapping, got {section!r}")
     recipe = Recipe(name=str(data.get("name", path.stem)), file=path, task=task, profile=profile,
                     sections=sections, description=str(data.get("description", "")))
-    for stage in sections:
-        recipe.config(stage)
+    if validate:
+        for stage in sections:
+            recipe.config(stage)
     return recipe
 
 

@@ -1,0 +1,92 @@
+# Go2 locomotion recipe. `track:` = the tracking env and privileged PPO teacher (paper §3.4, App. D).
+# Weights: Table 13 (Go2 column); noise: Table 10; randomisation: Table 12. See docs/tracking.md.
+name: go2_locomotion
+task: go2_locomotion
+track:
+  robot: go2
+  references:
+    source: synthetic            # synthetic | a folder of .npz clips (corrected references)
+    kinds: [walk, trot, turn]
+    clips_per_kind: 3
+    clip_s: 12.0
+    held_out: 0.2
+  env:
+    num_envs: 256
+    episode_s: 10.0
+    kp: 20.0                     # the authors' RL gains (APEX Go2: 20 / 0.5)
+    kd: 0.5
+    action_clip: 10.0
+    observation_noise: false     # the teacher sees clean observations
+    undesired_contact_bodies: [base, ".*_hip", ".*_thigh"]
+    init_noise: {root_pos: 0.02, root_yaw: 0.1, joint_pos: 0.05, joint_vel: 0.1, root_vel: 0.05}
+    sampling: {bin_s: 1.0, uniform_ratio: 0.1, alpha: 0.01}
+  prior:
+    schedule: linear             # APEX decaying prior λ: 1 → 0
+    iterations: 300
+  observations:
+    policy:                      # deployable
+      base_ang_vel: {noise: 0.8}
+      projected_gravity: {noise: 0.12}
+      joint_pos: {noise: 0.03}
+      joint_vel: {noise: 3.0}
+      last_action: null
+      ref_joint_pos: {offsets: [0, 1]}
+      ref_base_lin_vel: {offsets: [0, 1]}
+      ref_base_ang_vel: {offsets: [0, 1]}
+      ref_base_orientation: {offsets: [0, 1]}
+    privileged:                  # teacher only
+      ref_window_joints: {term: ref_joint_pos, offsets: [-4, -2, 2, 4, 8, 12]}
+      ref_window_vel: {term: ref_base_lin_vel, offsets: [-2, 2, 4, 8]}
+      ref_window_points: {term: ref_points, offsets: [0, 1, 4]}
+      body_pos: null
+      points_error: null
+      base_height_error: null
+      root_pos_error: null
+      root_lin_vel: null
+      joint_torque: null
+      foot_contact: null
+      motion_id: null
+  rewards:                       # Table 13, Go2
+    joint_pos_imitation: {weight: 1.0, sigma: 0.3}
+    projected_gravity_imitation: {weight: 0.5, sigma: 0.3}
+    foot_pos_imitation: {weight: 1.0, sigma: 0.1}
+    world_foot_pos_imitation: {weight: 0.75, sigma: 0.3}
+    world_base_pos_imitation: {weight: 0.5, sigma: 0.3}
+    lin_vel_xy: {weight: 1.5, sigma: 0.5}
+    lin_vel_z: {weight: 0.5, sigma: 0.5}
+    yaw_rate: {weight: 1.0, sigma: 0.5}
+    base_height_error: -10.0
+    foot_slip: -0.08
+    impact: -0.005
+    airborne: -0.75
+    undesired_contacts: -1.0
+    ang_vel_xy: -0.05
+    joint_acc: -2.5e-7
+    joint_torque_l2: -1.0e-5
+    action_rate: -0.01
+    action_smoothness: -0.01
+  terminations:
+    base_height: {threshold: 0.15}
+    orientation: {threshold: 0.8}
+    undesired_contact: null
+    root_drift: {threshold: 1.0}
+  randomisation:                 # Table 12, Go2
+    kp_scale: [0.9, 1.1]
+    kd_scale: [0.9, 1.1]
+    push_interval_s: [10, 15]
+    push_lin_vel: {x: [-0.2, 0.2], y: [-0.2, 0.2]}
+    push_ang_vel: {roll: [-0.15, 0.15], pitch: [-0.15, 0.15], yaw: [-0.2, 0.2]}
+  ppo:
+    steps_per_env: 24
+    iterations: 500
+    epochs: 5
+    minibatches: 4
+    lr: 1.0e-3
+    hidden: [512, 256, 128]
+    save_every: 50
+profiles:
+  quick:                       # this CPU: ≤ 30 min
+    track:
+      env: {num_envs: 128}
+      ppo: {hidden: [256, 128], iterations: 300, time_limit_s: 1800}
+      prior: {iterations: 150}

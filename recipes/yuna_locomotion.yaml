@@ -1,0 +1,77 @@
+# Yuna hexapod locomotion recipe. `track:` = tracking env + privileged PPO teacher (paper §3.4, App. D).
+# Weights: Table 13 (Yuna column); noise: Table 10; randomisation: Table 11. See docs/tracking.md.
+name: yuna_locomotion
+task: yuna_locomotion
+track:
+  robot: yuna
+  references:
+    source: synthetic
+    kinds: [walk, trot, turn]
+    clips_per_kind: 3
+    clip_s: 12.0
+    held_out: 0.2
+  env:
+    num_envs: 256
+    episode_s: 10.0
+    action_clip: 10.0
+    observation_noise: false
+    undesired_contact_bodies: [base, "base_.*_shoulder"]
+  prior: {schedule: linear, iterations: 300}
+  observations:
+    policy:                      # deployable; the student gets a one-step preview (current + next frame)
+      base_ang_vel: {noise: 0.8}
+      projected_gravity: {noise: 0.12}
+      joint_pos: {noise: 0.03}
+      joint_vel: {noise: 3.0}
+      last_action: null
+      ref_joint_pos: {offsets: [0, 1]}
+      ref_base_lin_vel: {offsets: [0, 1]}
+      ref_base_ang_vel: {offsets: [0, 1]}
+      ref_base_orientation: {offsets: [0, 1]}
+    privileged:
+      ref_window_joints: {term: ref_joint_pos, offsets: [-4, -2, 2, 4, 8]}
+      ref_window_points: {term: ref_points, offsets: [0, 1, 4]}
+      body_pos: null
+      points_error: null
+      base_height_error: null
+      root_lin_vel: null
+      joint_torque: {scale: 0.02}
+      foot_contact: null
+      motion_id: null
+  rewards:                       # Table 13, Yuna
+    joint_pos_imitation: {weight: 1.0, sigma: 0.3}
+    projected_gravity_imitation: {weight: 0.5, sigma: 0.3}
+    ee_pos_imitation: {weight: 2.0, sigma: 0.1}
+    lin_vel_xy: {weight: 1.5, sigma: 0.5}
+    yaw_rate: {weight: 1.0, sigma: 0.5}
+    base_height_error: -10.0
+    foot_slip: -0.08
+    impact: -0.005
+    undesired_contacts: -1.0
+    ang_vel_xy: -0.05
+    joint_acc: -2.5e-7
+    joint_torque_l2: -1.0e-5
+    action_rate: -0.02
+    action_smoothness: -0.05
+  terminations:
+    base_height: {threshold: 0.15}
+    orientation: {threshold: 0.8}
+    undesired_contact: null
+    root_drift: {threshold: 1.0}
+  randomisation:                 # Table 11 (one sliding friction in MuJoCo: the static range)
+    friction: [0.3, 1.0]
+    base_mass_offset: [-1.0, 2.0]
+    link_mass_scale: [0.8, 1.2]
+    com_offset: {x: [-0.05, 0.05], y: [-0.05, 0.05], z: [-0.05, 0.05]}
+    kp_scale: [0.8, 1.2]
+    kd_scale: [0.8, 1.2]
+    push_interval_s: [8, 12]
+    push_lin_vel: {x: [-0.5, 0.5], y: [-0.5, 0.5]}
+    push_ang_vel: {roll: [-0.4, 0.4], pitch: [-0.4, 0.4], yaw: [-0.4, 0.4]}
+  ppo: {steps_per_env: 24, iterations: 500, hidden: [512, 256, 128]}
+profiles:
+  quick:
+    track:
+      env: {num_envs: 128}
+      ppo: {hidden: [256, 128], iterations: 300, time_limit_s: 1800}
+      prior: {iterations: 150}

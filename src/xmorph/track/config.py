@@ -1,0 +1,241 @@
+"""Tracker configuration: dataclasses built from a recipe's ``track:`` mapping (unknown keys are errors).
+
+Layout (see ``docs/tracking.md`` and ``recipes/go2_locomotion.yaml``)::
+
+    track:
+      robot: go2
+      references: {source: synthetic, held_out: 0.2, ...}
+      env: {num_envs: 256, episode_s: 10, ...}
+      prior: {schedule: linear, iterations: 300}
+      observations: {policy: {term: params|null, ...}, privileged: {...}}
+      rewards: {label: weight | {weight: w, term: name, <params>}, ...}
+      terminations: {label: null | {term: name, <params>}, ...}
+      randomisation: {friction: [lo, hi], ...}
+      ppo: {...}
+"""
+
+from __future__ import annotations
+
+import copy
+import inspect
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+from xmorph.errors import SpecError, closest
+from xmorph.track import terms as T
+
+
+@dataclass
+class TermCfg:
+    """One term: ``label`` (the YAML key), ``term`` (registered function), ``weight``, ``params``, ``noise``."""
+
+    label: str
+    term: str
+    weight: float = 1.0
+    params: dict[str, Any] = field(default_factory=dict)
+    noise: float = 0.0
+
+
+@dataclass
+class ReferenceCfg:
+    source: str = "synthetic"          # synthetic | synth (xmorph.motion.synth) | a folder of .npz clips
+    kinds: list[str] = field(default_factory=lambda: ["walk", "trot", "turn"])
+    clip_s: float = 12.0
+    clips_per_kind: int = 3
+    held_out: float = 0.2
+    seed: int = 0
+
+
+@dataclass
+class EnvCfg:
+    num_envs: int = 256
+    episode_s: float = 10.0
+    threads: int = 0                   # mujoco.batch threads (0: all CPUs)
+    torch_threads: int = 1             # torch threads for the env's tensor ops (0: leave as is)
+    action_clip: float = 10.0
+    observation_noise: bool = False    # Table 10 noise on the deployable group (students); teachers: off
+    undesired_contact_bodies: list[str] = field(default_factory=list)   # regexes of body names
+    contact_threshold: float = 1.0     # N
+    init_noise: dict[str, float] = field(default_factory=lambda: {
+        "root_pos": 0.02, "root_yaw": 0.1, "joint_pos": 0.05, "joint_vel": 0.1, "root_vel": 0.05})
+    sampling: dict[str, float] = field(default_factory=lambda: {"bin_s": 1.0, "uniform_ratio": 0.1, "alpha": 0.01})
+    reward_dt_scale: bool = True       # multiply rewards by the control dt (legged_gym / mjlab convention)
+    kp: float | None = None            # override the spec's PD gains for tracking (None: the spec's)
+    kd: float | None = None
+
+
+@dataclass
+class PriorCfg:
+    """APEX decaying action prior λ: ``linear`` 1→0 over ``iterations``, ``exp`` γ^(it/k), ``cosine`` after ``hold``."""
+
+    schedule: str = "linear"
+    iterations: int = 300
+    hold: int = 0
+    gamma: float = 0.99
+    k: float = 100.0
+    start: float = 1.0
+
+
+@dataclass
+class PPOCfg:
+    steps_per_env: int = 24
+    iterations: int = 500
+    epochs: int = 5
+    minibatches: int = 4
+    lr: float = 1e-3
+    gamma: float = 0.99
+    lmbda: float = 0.95
+    clip_epsilon: float = 0.2
+    entropy_coef: float = 0.005
+    critic_coef: float = 1.0
+    max_grad_norm: float = 1.0
+    init_std: float = 1.0
+    hidden: list[int] = field(default_factory=lambda: [512, 256, 128])
+    collectors: int = 1                # >1: TorchRL multi-process collector, num_envs split between them
+    save_every: int = 50
+    time_limit_s: float = 0.0          # stop after this wall time (0: none)
+    seed: int = 1
+
+
+@dataclass
+class TrackConfig:
+    robot: str
+    references: ReferenceCfg
+    env: EnvCfg
+    prior: PriorCfg
+    observations: dict[str, list[TermCfg]]
+    rewards: list[TermCfg]
+    terminations: list[TermCfg]
+    randomisation: dict[str, Any]
+    ppo: PPOCfg
+    file: str = ""
+
+    @classmethod
+    def from_mapping(cls, mapping: dict, file: str = "<recipe>", key: str = "track") -> "TrackConfig":
+        """The recipe loader's entry point (``xmorph.spec.recipe.STAGES``)."""
+        return track_config(mapping, file)
+
+
+TOP_KEYS = ("robot", "references", "env", "prior", "observations", "rewards", "terminations", "randomisation", "ppo")
+GROUPS = ("policy", "privileged")
+SCHEDULES = ("linear", "exp", "cosine", "constant")
+RANDOMISATION_KEYS = ("friction", "base_mass_offset", "base_mass_scale", "link_mass_scale", "com_offset", "kp_scale",
+                      "kd_scale", "push_interval_s", "push_lin_vel", "push_ang_vel", "force_interval_s",
+                      "external_force", "external_torque", "force_interval_s", "mount_offset", "mount_body")
+
+
+def _dataclass(cls, data: Any, file: str, key: str):
+    if data is None:
+        return cls()
+    if not isinstance(data, dict):
+        raise SpecError(file, key, f"expected a mapping, got {data!r}", f"valid keys: {', '.join(f.name for f in fields(cls))}")
+    valid = [f.name for f in fields(cls)]
+    for k in data:
+        if k not in valid:
+            raise SpecError(file, f"{key}.{k}", "unknown key", closest(str(k), valid))
+    return cls(**copy.deepcopy(data))
+
+
+def _terms(data: Any, table: dict, file: str, key: str, weighted: bool) -> list[TermCfg]:
+    out = []
+    if data is None:
+        return out
+    if not isinstance(data, dict):
+        raise SpecError(file, key, f"expected a mapping of terms, got {data!r}", "write 'term_name: weight' lines")
+    for label, value in data.items():
+        where = f"{key}.{label}"
+        params = {} if value is None else ({"weight": value} if isinstance(value, (int, float)) else value)
+        if not isinstance(params, dict):
+            raise SpecError(file, where, f"expected a weight or a mapping, got {value!r}", "e.g. 'joint_pos_imitation: 1.0'")
+        params = dict(params)
+        name = params.pop("term", label)
+        if name not in table:
+            raise SpecError(file, where, f"unknown term {name!r}", closest(str(name), sorted(table)))
+        weight = float(params.pop("weight", 1.0))
+        noise = float(params.pop("noise", 0.0))
+        allowed = T.term_params(table[name])
+        for p in params:
+            if p not in allowed:
+                raise SpecError(file, f"{where}.{p}", f"unknown parameter of {name!r}",
+                                f"valid: {', '.join(allowed) or '(none)'}, plus "
+                                + ("weight, term" if weighted else "noise, term"))
+        missing = [p for p, d in allowed.items() if d is inspect.Parameter.empty and p not in params]
+        if missing:
+            raise SpecError(file, where, f"missing parameter {missing[0]!r}", f"give {missing[0]}: <value>")
+        out.append(TermCfg(label=str(label), term=name, weight=weight, params=params, noise=noise))
+    return out
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def track_config(data: dict, file: str = "<recipe>", overrides: dict | None = None) -> TrackConfig:
+    """Build a :class:`TrackConfig` from the ``track:`` mapping (``overrides`` merged on top)."""
+    if not isinstance(data, dict):
+        raise SpecError(file, "track", f"expected a mapping, got {data!r}", "see docs/tracking.md")
+    for k in data:
+        if k not in TOP_KEYS:
+            raise SpecError(file, f"track.{k}", "unknown key", closest(str(k), list(TOP_KEYS)))
+    if overrides:
+        data = _merge(data, overrides)
+    if "robot" not in data:
+        raise SpecError(file, "track.robot", "missing required key", "name the robot, e.g. robot: go2")
+    obs = data.get("observations") or {}
+    for g in obs:
+        if g not in GROUPS:
+            raise SpecError(file, f"track.observations.{g}", "unknown observation group", closest(str(g), list(GROUPS)))
+    prior = _dataclass(PriorCfg, data.get("prior"), file, "track.prior")
+    if prior.schedule not in SCHEDULES:
+        raise SpecError(file, "track.prior.schedule", f"unknown schedule {prior.schedule!r}",
+                        closest(prior.schedule, list(SCHEDULES)))
+    rand = data.get("randomisation") or {}
+    for k in rand:
+        if k not in RANDOMISATION_KEYS:
+            raise SpecError(file, f"track.randomisation.{k}", "unknown key", closest(str(k), list(RANDOMISATION_KEYS)))
+    cfg = TrackConfig(
+        robot=str(data["robot"]),
+        references=_dataclass(ReferenceCfg, data.get("references"), file, "track.references"),
+        env=_dataclass(EnvCfg, data.get("env"), file, "track.env"),
+        prior=prior,
+        observations={g: _terms(obs.get(g), T.OBSERVATIONS, file, f"track.observations.{g}", False) for g in GROUPS},
+        rewards=_terms(data.get("rewards"), T.REWARDS, file, "track.rewards", True),
+        terminations=_terms(data.get("terminations"), T.TERMINATIONS, file, "track.terminations", False),
+        randomisation=dict(rand),
+        ppo=_dataclass(PPOCfg, data.get("ppo"), file, "track.ppo"),
+        file=file,
+    )
+    if not cfg.observations["policy"]:
+        raise SpecError(file, "track.observations.policy", "no deployable observation terms",
+                        "list at least one, e.g. projected_gravity: null")
+    return cfg
+
+
+def load_track_config(recipe: str | Path, profile: str | None = None, overrides: dict | None = None) -> TrackConfig:
+    """The ``track:`` config of ``recipe`` (a path or a recipe name; ``extends`` and ``profile`` applied)."""
+    from xmorph.spec.recipe import load_recipe
+
+    loaded = load_recipe(recipe, profile, validate=False)
+    if "track" not in loaded.sections:
+        raise SpecError(str(loaded.file), "track", "missing the 'track:' section", "see docs/tracking.md")
+    return track_config(loaded.sections["track"], str(loaded.file), overrides)
+
+
+def prior_scale(cfg: PriorCfg, iteration: int, steps_per_env: int = 24) -> float:
+    """λ at PPO ``iteration`` (APEX: 1 → 0). ``exp`` counts env steps as DecAP: γ^(it·steps/k)."""
+    import math
+
+    it = max(0, iteration - cfg.hold)
+    if iteration < cfg.hold:
+        return cfg.start
+    if cfg.schedule == "constant":
+        return cfg.start
+    if cfg.schedule == "linear":
+        return cfg.start * max(0.0, 1.0 - it / max(1, cfg.iterations))
+    if cfg.schedule == "exp":
+        return cfg.start * cfg.gamma ** (it * steps_per_env / cfg.k)
+    return cfg.start * (0.5 * (1 + math.cos(math.pi * min(1.0, it / max(1, cfg.iterations)))))

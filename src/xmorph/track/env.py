@@ -1,0 +1,421 @@
+"""Batched tracking environment: a TorchRL ``EnvBase`` with batch size [N] over N MuJoCo worlds of one robot.
+
+Stepping runs in C: one ``mujoco.batch.Batch(model, N, nthread)`` holds the N worlds' state rows and advances
+all of them ``decimation`` physics steps per control step on its thread pool (``step(nstep=decimation,
+stage=mjSTAGE_POS)``, so kinematic outputs are current). Torch does the rest on [N, ...] tensors: reading the
+bound state (qpos, qvel, xpos, site_xpos, actuator_force, contact sensors), the reference look-ups, the
+observation/reward/termination terms and the APEX action prior. No Python loop over worlds.
+
+Action: joint targets for the model's PD servos (the spec's gains, or ``env.kp/kd`` of the recipe),
+``q* = q0 + s·a + λ (q̂_{t+1} − q_t)`` — the policy's joint-position command plus the APEX decaying prior toward
+the next reference frame; λ = ``env.prior_scale`` follows the recipe schedule (``track.prior``).
+Contacts: MuJoCo contact sensors (``found``, net force) on each foot's body and on the undesired-contact bodies.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import torch
+from mujoco.batch import Batch, SimulationError
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Bounded, Categorical, Composite, Unbounded
+from torchrl.envs import EnvBase
+
+from xmorph.track import quat
+from xmorph.track import terms as T
+from xmorph.track.config import TrackConfig
+from xmorph.track.reference import AdaptiveSampler, ReferenceLibrary, load_references
+
+GRAVITY = torch.tensor([0.0, 0.0, -1.0])
+
+
+class _TrackingSpec:
+    """The robot spec with the tracker's gain overrides and contact sensors added to its MJCF."""
+
+    def __init__(self, spec, kp, kd, feet_bodies: list[str], bad_bodies: list[str]):
+        self._spec, self._feet, self._bad = spec, feet_bodies, bad_bodies
+        n = spec.num_joints
+        self.kp = spec.kp if kp is None else np.full(n, float(kp))
+        self.kd = spec.kd if kd is None else np.full(n, float(kd))
+
+    def __getattr__(self, name):
+        return getattr(self._spec, name)
+
+    def mjcf(self):
+        root = self._spec.mjcf()
+        for i, b in enumerate(self._feet + self._bad):
+            root.sensor.add("contact", name=f"xm_contact_{i}", body1=root.find("body", b), data="found force",
+                            reduce="netforce")
+        return root
+
+
+@dataclass
+class State:
+    """Current state of the N worlds (float32 torch, base frame ``_b``, heading frame ``_h``, world ``_w``)."""
+
+    root_pos: torch.Tensor
+    root_quat: torch.Tensor
+    lin_vel_w: torch.Tensor
+    lin_vel_b: torch.Tensor
+    ang_vel_b: torch.Tensor
+    gravity_b: torch.Tensor
+    q: torch.Tensor
+    qd: torch.Tensor
+    qd_prev: torch.Tensor
+    torque: torch.Tensor
+    body_pos_w: torch.Tensor
+    points_w: torch.Tensor
+    points_h: torch.Tensor
+    points_vel_w: torch.Tensor
+    points_vel_prev_w: torch.Tensor
+    feet_contact: torch.Tensor
+    feet_contact_prev: torch.Tensor
+    feet_force: torch.Tensor
+    bad_contact: torch.Tensor
+    action: torch.Tensor
+    action_prev: torch.Tensor
+    action_prev2: torch.Tensor
+
+
+class _torch_threads:
+    """Run the env's small [N, ...] tensor ops on ``n`` torch threads (1 by default: intra-op threading of
+    tiny ops costs more than it saves, badly so on a loaded machine) and restore the caller's setting."""
+
+    def __init__(self, n: int):
+        self.n = n
+
+    def __enter__(self):
+        self.old = torch.get_num_threads()
+        if self.n and self.n != self.old:
+            torch.set_num_threads(self.n)
+
+    def __exit__(self, *exc):
+        if self.n and self.n != self.old:
+            torch.set_num_threads(self.old)
+
+
+class TrackingEnv(EnvBase):
+    """N worlds tracking references of one robot; see the module docstring.
+
+    Args:
+        cfg: the recipe's tracker config.
+        clips: reference clips (default: ``cfg.references``' training split).
+        num_envs: N (default ``cfg.env.num_envs``).
+        seed: RNG seed (reference sampling, noise, randomisation).
+    """
+
+    batch_locked = True
+
+    def __init__(self, cfg: TrackConfig, clips=None, num_envs: int | None = None, seed: int = 0, device: str = "cpu"):
+        from xmorph.sim.model import build_model
+        from xmorph.spec import load_robot
+
+        n_env = int(num_envs or cfg.env.num_envs)
+        super().__init__(device=device, batch_size=torch.Size([n_env]))
+        self.cfg, self.N = cfg, n_env
+        spec = load_robot(cfg.robot)
+        if spec.fixed_base:
+            raise ValueError(f"{spec.name} has a fixed base: the tracking env needs a floating-base robot")
+        self.spec = spec
+        robot = spec.robot_model
+        body_names = [robot.body(i).name for i in range(robot.nbody)]
+        feet_bodies = []
+        for f in spec.feet:
+            feet_bodies.append(robot.body(robot.site_bodyid[robot.site(f).id]).name if _has(robot, "site", f) else f)
+        bad = [b for b in body_names if b != "world" and any(re.fullmatch(p, b) for p in cfg.env.undesired_contact_bodies)]
+        self.feet_bodies, self.bad_bodies = feet_bodies, bad
+        tspec = _TrackingSpec(spec, cfg.env.kp, cfg.env.kd, feet_bodies, bad)
+        self.robot = build_model(tspec)
+        m = self.robot.model
+        self.model = m
+        self.control_dt = spec.sim_dt * spec.decimation
+        self.decimation = spec.decimation
+        threads = cfg.env.threads or os.cpu_count() or 1
+        self.batch = Batch(m, n_env, nthread=max(1, min(threads, n_env)))
+        b = self.batch
+        # outputs must be bound before the first call to be filled in
+        self._sensordata, self._actuator_force = b.bind("sensordata"), b.bind("actuator_force")
+        self._xpos, self._site_xpos = b.bind("xpos"), b.bind("site_xpos")
+        self._qpos, self._qvel, self._ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
+        self._xfrc = b.bind("xfrc_applied")
+        self.root_body_id = m.body(spec.root_body).id
+        rq = self.robot.root_qpos
+        self.root_qpos = np.arange(rq.start, rq.stop)
+        dof0 = m.jnt_dofadr[m.body_jntadr[self.root_body_id]]
+        self.root_dof = np.arange(dof0, dof0 + 6)
+        self.qpos_index, self.dof_index = self.robot.qpos_index, self.robot.dof_index
+        self.act_index = self.robot.actuator_index
+        self.body_ids = np.arange(1, m.nbody)
+        self.point_kind = [("site", m.site(p).id) if _has(m, "site", p) else ("body", m.body(p).id) for p in spec.points]
+        self.num_feet = len(spec.feet)
+        self.ee_ids = [spec.points.index(p) for p in spec.end_effectors.values()] or list(range(self.num_feet))
+        self.sensor_adr = np.array([m.sensor_adr[m.sensor(f"xm_contact_{i}").id] for i in range(len(feet_bodies) + len(bad))],
+                                   dtype=np.int64)
+        self.default_pose = torch.as_tensor(spec.default_pose, dtype=torch.float32)
+        self.action_scale = torch.as_tensor(spec.action_scale, dtype=torch.float32)
+        self.joint_limits = torch.as_tensor(spec.joint_limits, dtype=torch.float32)
+        self.steps_done = 0                 # control steps of this env since training began (drives λ)
+        self.prior_override: float | None = None
+        self._joint_sel: dict = {}
+        # references
+        fps = 1.0 / self.control_dt
+        if clips is None:
+            clips, _ = load_references(cfg.references, spec, fps)
+        self.library = ReferenceLibrary(clips, spec, fps)
+        smp = cfg.env.sampling
+        self.sampler = AdaptiveSampler(self.library, bin_s=smp.get("bin_s", 1.0), uniform_ratio=smp.get("uniform_ratio", 0.1),
+                                       alpha=smp.get("alpha", 0.01))
+        self.max_steps = int(round(cfg.env.episode_s / self.control_dt))
+        self.clip = torch.zeros(n_env, dtype=torch.long)
+        self.t = torch.zeros(n_env, dtype=torch.long)
+        self.ep_len = torch.zeros(n_env, dtype=torch.long)
+        self._ref_cache: dict = {}
+        self.rng = torch.Generator().manual_seed(seed)
+        self.np_rng = np.random.default_rng(seed)
+        from xmorph.track.randomize import Randomizer
+
+        self.randomizer = Randomizer(cfg.randomisation, self) if cfg.randomisation else None
+        self.s: State | None = None
+        with _torch_threads(cfg.env.torch_threads):
+            self._full_reset()
+            self._make_specs()
+
+    # ------------------------------------------------------------------ helpers used by the terms
+    def ref(self, key: str, offset: int = 0) -> torch.Tensor:
+        """Reference ``key`` at frame ``t + offset`` of each world's clip, [N, ...]."""
+        k = (key, offset)
+        if k not in self._ref_cache:
+            if ("__idx", offset) not in self._ref_cache:
+                self._ref_cache[("__idx", offset)] = self.library.index(self.clip, self.t, offset)
+            self._ref_cache[k] = self.library.data[key][self._ref_cache[("__idx", offset)]]
+        return self._ref_cache[k]
+
+    @property
+    def prior_scale(self) -> float:
+        """APEX λ: the recipe schedule at PPO iteration ``steps_done // ppo.steps_per_env``, unless overridden
+        (``prior_override = 0.0`` for evaluation / deployment). Counted by the env itself, so worker processes of
+        a multi-process collector follow the same schedule, and saved in checkpoints (``steps_done``)."""
+        from xmorph.track.config import prior_scale
+
+        if self.prior_override is not None:
+            return float(self.prior_override)
+        steps = self.cfg.ppo.steps_per_env
+        return prior_scale(self.cfg.prior, self.steps_done // steps, steps)
+
+    def phase(self) -> torch.Tensor:
+        return self.t.float() / (self.library.lengths[self.clip] - 1).clamp(min=1).float()
+
+    def joint_ids(self, selector=None) -> torch.Tensor | slice:
+        """Joint indices for ``selector``: None (all), or names / part names / regexes."""
+        if selector is None:
+            return slice(None)
+        key = tuple(selector) if isinstance(selector, (list, tuple)) else (selector,)
+        if key not in self._joint_sel:
+            names = []
+            for s in key:
+                if s in self.spec.parts:
+                    names += self.spec.parts[s]
+                else:
+                    hit = [j for j in self.spec.joint_names if re.fullmatch(s, j)]
+                    if not hit:
+                        raise ValueError(f"joint selector {s!r} matches no joint or part of {self.spec.name}")
+                    names += hit
+            self._joint_sel[key] = torch.tensor(sorted(set(self.spec.joint_index(names))))
+        return self._joint_sel[key]
+
+    # ------------------------------------------------------------------ state
+    def _read_state(self, reset: torch.Tensor | None) -> None:
+        """Refresh ``self.s`` from the batch; ``reset`` [N] bool marks worlds whose history restarts."""
+        qpos = torch.from_numpy(self._qpos).float()
+        qvel = torch.from_numpy(self._qvel).float()
+        rp, rq = qpos[:, self.root_qpos[:3]], qpos[:, self.root_qpos[3:]]
+        rq = rq / rq.norm(dim=-1, keepdim=True).clamp_min(1e-9)
+        v_w, w_b = qvel[:, self.root_dof[:3]], qvel[:, self.root_dof[3:]]
+        xpos = torch.from_numpy(self._xpos).float()
+        sxpos = torch.from_numpy(self._site_xpos).float()
+        pts = torch.stack([sxpos[:, i] if kind == "site" else xpos[:, i] for kind, i in self.point_kind], dim=1)
+        yq = quat.yaw_quat(rq).unsqueeze(1).expand(-1, pts.shape[1], -1)
+        pts_h = quat.rotate_inv(yq, pts - rp.unsqueeze(1))
+        sd = torch.from_numpy(self._sensordata).float()
+        found = sd[:, self.sensor_adr] > 0
+        force = torch.stack([sd[:, self.sensor_adr + 1 + k] for k in range(3)], -1).norm(dim=-1)
+        contact = found & (force > self.cfg.env.contact_threshold)
+        k = len(self.feet_bodies)
+        prev = self.s
+        n, nj = self.N, self.spec.num_joints
+        zeros_a = torch.zeros(n, nj)
+        s = State(root_pos=rp, root_quat=rq, lin_vel_w=v_w, lin_vel_b=quat.rotate_inv(rq, v_w), ang_vel_b=w_b,
+                  gravity_b=quat.rotate_inv(rq, GRAVITY.expand(n, 3)), q=qpos[:, self.qpos_index], qd=qvel[:, self.dof_index],
+                  qd_prev=qvel[:, self.dof_index], torque=torch.from_numpy(self._actuator_force).float()[:, self.act_index],
+                  body_pos_w=xpos[:, self.body_ids], points_w=pts, points_h=pts_h, points_vel_w=torch.zeros_like(pts),
+                  points_vel_prev_w=torch.zeros_like(pts), feet_contact=contact[:, :k], feet_contact_prev=contact[:, :k],
+                  feet_force=force[:, :k], bad_contact=contact[:, k:], action=zeros_a, action_prev=zeros_a.clone(),
+                  action_prev2=zeros_a.clone())
+        if prev is not None:
+            keep = torch.ones(n, dtype=torch.bool) if reset is None else ~reset
+            kk = keep.unsqueeze(-1)
+            s.qd_prev = torch.where(kk, prev.qd, s.qd)
+            s.points_vel_w = torch.where(kk.unsqueeze(-1), (pts - prev.points_w) / self.control_dt, 0.0)
+            s.points_vel_prev_w = torch.where(kk.unsqueeze(-1), prev.points_vel_w, 0.0)
+            s.feet_contact_prev = torch.where(kk, prev.feet_contact, s.feet_contact)
+            s.action, s.action_prev, s.action_prev2 = (torch.where(kk, prev.action, 0.0), torch.where(kk, prev.action_prev, 0.0),
+                                                       torch.where(kk, prev.action_prev2, 0.0))
+        self.s = s
+        self._ref_cache = {}
+
+    def _place(self, ids: np.ndarray) -> None:
+        """Reference-state initialisation (with noise) of worlds ``ids``."""
+        n = len(ids)
+        idt = torch.as_tensor(ids)
+        clip, t = self.sampler.sample(n, self.rng)
+        self.clip[idt], self.t[idt], self.ep_len[idt] = clip, t, 0
+        lib, g = self.library.data, self.library.index(clip, t)
+        noise = self.cfg.env.init_noise
+
+        def u(shape, amp):
+            return (torch.rand(shape, generator=self.rng) * 2 - 1) * float(amp)
+
+        pos = lib["root_pos"][g] + u((n, 3), noise.get("root_pos", 0.0)) * torch.tensor([1.0, 1.0, 0.5])
+        dyaw = u((n,), noise.get("root_yaw", 0.0))
+        rot = quat.mul(torch.stack([torch.cos(dyaw / 2), 0 * dyaw, 0 * dyaw, torch.sin(dyaw / 2)], -1), lib["root_quat"][g])
+        lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]
+        q = torch.minimum(torch.maximum(lib["joint_pos"][g] + u((n, self.spec.num_joints), noise.get("joint_pos", 0.0)), lo), hi)
+        qd = lib["joint_vel"][g] + u((n, self.spec.num_joints), noise.get("joint_vel", 0.0))
+        v_w = lib["lin_vel_w"][g] + u((n, 3), noise.get("root_vel", 0.0))
+        w_b = quat.rotate_inv(rot, lib["ang_vel_w"][g]) + u((n, 3), noise.get("root_vel", 0.0))
+        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE.value)
+        qpos = self._qpos
+        qpos[np.ix_(ids, self.root_qpos)] = torch.cat([pos, rot], -1).double().numpy()
+        qpos[np.ix_(ids, self.qpos_index)] = q.double().numpy()
+        qvel = self._qvel
+        qvel[np.ix_(ids, self.root_dof)] = torch.cat([v_w, w_b], -1).double().numpy()
+        qvel[np.ix_(ids, self.dof_index)] = qd.double().numpy()
+        self._ctrl[np.ix_(ids, self.act_index)] = q.double().numpy()
+        if self.randomizer is not None:
+            self.randomizer.on_reset(ids)
+        self.batch.forward(ids)
+
+    def _full_reset(self) -> None:
+        self._place(np.arange(self.N))
+        self.s = None
+        self._read_state(None)
+
+    # ------------------------------------------------------------------ TorchRL API
+    def _observations(self) -> dict[str, torch.Tensor]:
+        out = {}
+        noisy = self.cfg.env.observation_noise
+        for group, key in (("policy", "observation"), ("privileged", "privileged")):
+            parts = []
+            for term in self.cfg.observations[group]:
+                x = T.OBSERVATIONS[term.term](self, **term.params).float()
+                if noisy and group == "policy" and term.noise > 0:
+                    x = x + (torch.rand(x.shape, generator=self.rng) * 2 - 1) * term.noise
+                parts.append(x)
+            out[key] = torch.cat(parts, -1) if parts else torch.zeros(self.N, 0)
+        q_ref, v_ref = self.ref("joint_pos"), self.ref("lin_vel_b")
+        out["joint_err"] = (self.s.q - q_ref).abs().mean(-1, keepdim=True)
+        out["vel_err"] = (self.s.lin_vel_b[:, :2] - v_ref[:, :2]).norm(dim=-1, keepdim=True)
+        return out
+
+    def _make_specs(self) -> None:
+        obs = self._observations()
+        n = self.N
+        self.observation_spec = Composite(
+            {k: Unbounded(shape=(n, v.shape[-1]), dtype=torch.float32) for k, v in obs.items()}, shape=(n,))
+        clip = self.cfg.env.action_clip
+        self.action_spec = Bounded(low=-clip, high=clip, shape=(n, self.spec.num_joints), dtype=torch.float32)
+        self.reward_spec = Unbounded(shape=(n, 1), dtype=torch.float32)
+        self.done_spec = Composite(
+            done=Categorical(2, shape=(n, 1), dtype=torch.bool), terminated=Categorical(2, shape=(n, 1), dtype=torch.bool),
+            truncated=Categorical(2, shape=(n, 1), dtype=torch.bool), shape=(n,))
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        with _torch_threads(self.cfg.env.torch_threads):
+            return self._reset_impl(tensordict)
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        with _torch_threads(self.cfg.env.torch_threads):
+            return self._step_impl(tensordict)
+
+    def _reset_impl(self, tensordict: TensorDictBase | None) -> TensorDictBase:
+        mask = None
+        if tensordict is not None and "_reset" in tensordict.keys():
+            mask = tensordict.get("_reset").reshape(self.N)
+        if mask is None or bool(mask.all()):
+            self._full_reset()
+        else:
+            ids = np.flatnonzero(mask.numpy())
+            if len(ids):
+                self._place(ids)
+                self._read_state(mask)
+        obs = self._observations()
+        false = torch.zeros(self.N, 1, dtype=torch.bool)
+        return TensorDict({**obs, "done": false, "terminated": false.clone(), "truncated": false.clone()},
+                          batch_size=self.batch_size)
+
+    def _step_impl(self, tensordict: TensorDictBase) -> TensorDictBase:
+        clip = self.cfg.env.action_clip
+        a = tensordict.get("action").float().clamp(-clip, clip)
+        s = self.s
+        s.action_prev2, s.action_prev, s.action = s.action_prev, s.action, a
+        q_next = self.ref("joint_pos", 1)
+        target = self.default_pose + self.action_scale * a + self.prior_scale * (q_next - s.q)
+        self._ctrl[:, self.act_index] = target.double().numpy()
+        if self.randomizer is not None:
+            self.randomizer.before_step()
+        failed = torch.zeros(self.N, dtype=torch.bool)
+        try:
+            self.batch.step(nstep=self.decimation, stage=mujoco.mjtStage.mjSTAGE_POS.value)
+        except SimulationError as err:       # unstable worlds keep their old state: end their episodes
+            failed[torch.as_tensor(err.ids, dtype=torch.long)] = True
+        self.t += 1
+        self.ep_len += 1
+        self.steps_done += 1
+        self._read_state(None)
+        reward = torch.zeros(self.N)
+        dt = self.control_dt if self.cfg.env.reward_dt_scale else 1.0
+        for term in self.cfg.rewards:
+            reward += term.weight * dt * T.REWARDS[term.term](self, **term.params)
+        terminated = failed | ~torch.isfinite(self.s.q).all(-1) | ~torch.isfinite(self.s.root_pos).all(-1)
+        for term in self.cfg.terminations:
+            terminated |= T.TERMINATIONS[term.term](self, **term.params)
+        truncated = ((self.t >= self.library.lengths[self.clip] - 1) | (self.ep_len >= self.max_steps)) & ~terminated
+        self.sampler.update(self.clip, self.t, terminated, terminated | truncated)
+        obs = self._observations()
+        reward = torch.nan_to_num(reward, nan=0.0, posinf=0.0, neginf=0.0)
+        obs = {k: torch.nan_to_num(v, nan=0.0, posinf=0.0, neginf=0.0) for k, v in obs.items()}
+        done = (terminated | truncated).unsqueeze(-1)
+        return TensorDict({**obs, "reward": reward.unsqueeze(-1), "done": done, "terminated": terminated.unsqueeze(-1),
+                           "truncated": truncated.unsqueeze(-1)}, batch_size=self.batch_size)
+
+    def _set_seed(self, seed: int | None) -> None:
+        seed = 0 if seed is None else int(seed)
+        self.rng = torch.Generator().manual_seed(seed)
+        self.np_rng = np.random.default_rng(seed)
+
+    # ------------------------------------------------------------------ checkpointable extras
+    def extra_state(self) -> dict:
+        return {"steps_done": self.steps_done, "sampler": self.sampler.state_dict()}
+
+    def load_extra_state(self, state: dict) -> None:
+        self.steps_done = int(state.get("steps_done", self.steps_done))
+        if "sampler" in state:
+            self.sampler.load_state_dict(state["sampler"])
+
+
+def _has(model: mujoco.MjModel, kind: str, name: str) -> bool:
+    try:
+        getattr(model, kind)(name)
+        return True
+    except KeyError:
+        return False
+
+
+def episode_seconds(env: TrackingEnv) -> float:
+    return env.max_steps * env.control_dt if math.isfinite(env.max_steps) else float("inf")

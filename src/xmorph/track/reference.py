@@ -1,0 +1,219 @@
+"""Reference library for tracking: many clips of one robot, at the control rate, with derived targets.
+
+All clips are resampled to the env's control rate and concatenated into flat tensors ``[F, ...]`` (F = total
+frames); a world follows one clip from a start frame (``offset[c] + t``). Derived per-frame targets: joint
+velocities, base-frame and world root velocities, projected gravity, feet/end-effector positions (world and
+heading frame, through the robot's FK) and foot contacts (foot height below a threshold).
+
+:class:`AdaptiveSampler` picks (clip, start frame) per episode: clips are cut into bins of ``bin_s`` seconds;
+a failure (termination) counts against the bin where it happened, smoothed by an EMA, and starts are drawn
+∝ failure rate (shifted one bin earlier) mixed with ``uniform_ratio`` uniform — mjlab's adaptive sampling.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+
+from xmorph.motion.clip import MotionClip
+from xmorph.motion.resample import resample
+from xmorph.track import quat
+
+KEYS = ("joint_pos", "joint_vel", "root_pos", "root_quat", "lin_vel_w", "ang_vel_w", "lin_vel_b", "ang_vel_b",
+        "gravity_b", "points_w", "points_h", "contact")
+
+
+class ReferenceLibrary:
+    """Clips of one robot at ``fps`` (the control rate) as flat tensors; see the module docstring."""
+
+    def __init__(self, clips: list[MotionClip], spec, fps: float, contact_height: float = 0.04):
+        from xmorph.motion.fk import clip_points
+
+        if not clips:
+            raise ValueError("a reference library needs at least one clip")
+        self.spec, self.fps, self.names = spec, float(fps), [c.name or f"clip{i}" for i, c in enumerate(clips)]
+        parts: dict[str, list[torch.Tensor]] = {k: [] for k in KEYS}
+        lengths = []
+        for clip in clips:
+            clip = clip if abs(clip.fps - fps) < 1e-6 else resample(clip, fps)
+            clip = clip.to(torch.float64)
+            q, p, r = clip.joint_pos, clip.root_pos, clip.root_quat
+            lengths.append(clip.num_frames)
+            qd = _diff(q, fps)
+            v_w = _diff(p, fps)
+            dq = quat.mul(r[1:], quat.conj(r[:-1]))
+            w_w = quat.to_axis_angle(dq) * fps
+            w_w = torch.cat([w_w, w_w[-1:]], 0)
+            pts = clip_points(clip, spec).to(torch.float64)                     # [T, P, 3]
+            rel = pts - p.unsqueeze(1)
+            yq = quat.yaw_quat(r).unsqueeze(1).expand(-1, pts.shape[1], -1)
+            parts["joint_pos"].append(q)
+            parts["joint_vel"].append(qd)
+            parts["root_pos"].append(p)
+            parts["root_quat"].append(r)
+            parts["lin_vel_w"].append(v_w)
+            parts["ang_vel_w"].append(w_w)
+            parts["lin_vel_b"].append(quat.rotate_inv(r, v_w))
+            parts["ang_vel_b"].append(quat.rotate_inv(r, w_w))
+            parts["gravity_b"].append(quat.rotate_inv(r, torch.tensor([0.0, 0.0, -1.0], dtype=r.dtype).expand_as(p)))
+            parts["points_w"].append(pts)
+            parts["points_h"].append(quat.rotate_inv(yq, rel))
+            parts["contact"].append(pts[:, : len(spec.feet), 2] < contact_height)
+        self.data = {k: torch.cat(v, 0).float() if k != "contact" else torch.cat(v, 0) for k, v in parts.items()}
+        self.lengths = torch.tensor(lengths)
+        self.offsets = torch.cat([torch.zeros(1, dtype=torch.long), self.lengths.cumsum(0)[:-1]])
+        self.clip_of_frame = torch.repeat_interleave(torch.arange(len(clips)), self.lengths)
+
+    @property
+    def num_clips(self) -> int:
+        return len(self.names)
+
+    @property
+    def num_frames(self) -> int:
+        return int(self.lengths.sum())
+
+    def index(self, clip: torch.Tensor, t: torch.Tensor, offset: int = 0) -> torch.Tensor:
+        """Flat frame index of ``t + offset`` in ``clip`` (per world), clamped to the clip."""
+        tt = (t + offset).clamp(min=0)
+        tt = torch.minimum(tt, self.lengths[clip] - 1)
+        return self.offsets[clip] + tt
+
+
+def _diff(x: torch.Tensor, fps: float) -> torch.Tensor:
+    """Central differences (one-sided at the ends), per second."""
+    d = torch.empty_like(x)
+    d[1:-1] = (x[2:] - x[:-2]) * (fps / 2)
+    d[0] = (x[1] - x[0]) * fps
+    d[-1] = (x[-1] - x[-2]) * fps
+    return d
+
+
+class AdaptiveSampler:
+    """Start-frame sampling by failure rate per bin (mjlab-style); state saved in checkpoints."""
+
+    def __init__(self, library: ReferenceLibrary, bin_s: float = 1.0, uniform_ratio: float = 0.1, alpha: float = 0.01,
+                 min_frames: int = 10):
+        self.lib, self.uniform_ratio, self.alpha = library, float(uniform_ratio), float(alpha)
+        bin_frames = max(1, int(round(bin_s * library.fps)))
+        self.bin_frames = bin_frames
+        usable = (library.lengths - min_frames).clamp(min=1)                 # starts leave ≥ min_frames to run
+        self.bins_per_clip = ((usable + bin_frames - 1) // bin_frames).clamp(min=1)
+        self.bin_offset = torch.cat([torch.zeros(1, dtype=torch.long), self.bins_per_clip.cumsum(0)[:-1]])
+        self.num_bins = int(self.bins_per_clip.sum())
+        self.bin_clip = torch.repeat_interleave(torch.arange(library.num_clips), self.bins_per_clip)
+        self.bin_start = torch.arange(self.num_bins) - self.bin_offset[self.bin_clip]
+        self.usable = usable
+        self.failure = torch.zeros(self.num_bins)
+
+    def bin_of(self, clip: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
+        b = (t // self.bin_frames).clamp(max=self.bins_per_clip[clip] - 1)
+        return self.bin_offset[clip] + b
+
+    def probabilities(self) -> torch.Tensor:
+        f = self.failure.clone()
+        # a failure in bin b makes starts in b and in the bin before it likelier (start a little earlier)
+        shifted = torch.zeros_like(f)
+        shifted[:-1] = f[1:]
+        same_clip = torch.zeros_like(f, dtype=torch.bool)
+        same_clip[:-1] = self.bin_clip[:-1] == self.bin_clip[1:]
+        f = f + 0.5 * shifted * same_clip
+        uniform = torch.full_like(f, 1.0 / self.num_bins)
+        if f.sum() <= 0:
+            return uniform
+        return (1 - self.uniform_ratio) * f / f.sum() + self.uniform_ratio * uniform
+
+    def update(self, clip: torch.Tensor, t: torch.Tensor, failed: torch.Tensor, ended: torch.Tensor) -> None:
+        """Record episodes that ``ended`` at frame ``t`` of ``clip``; ``failed`` marks terminations."""
+        if not bool(ended.any()):
+            return
+        b = self.bin_of(clip[ended], t[ended])
+        counts = torch.zeros(self.num_bins).index_add_(0, b, failed[ended].float())
+        visits = torch.zeros(self.num_bins).index_add_(0, b, torch.ones(len(b)))
+        rate = torch.where(visits > 0, counts / visits.clamp(min=1), self.failure)
+        self.failure = (1 - self.alpha) * self.failure + self.alpha * rate
+
+    def sample(self, n: int, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+        bins = torch.multinomial(self.probabilities(), n, replacement=True, generator=generator)
+        clip = self.bin_clip[bins]
+        start = self.bin_start[bins] * self.bin_frames
+        width = torch.minimum(torch.full_like(start, self.bin_frames), self.usable[clip] - start).clamp(min=1)
+        t = start + (torch.rand(n, generator=generator) * width).long()
+        return clip, t
+
+    def state_dict(self) -> dict:
+        return {"failure": self.failure.clone()}
+
+    def load_state_dict(self, state: dict) -> None:
+        if state["failure"].shape == self.failure.shape:
+            self.failure = state["failure"].clone()
+
+
+# ----------------------------------------------------------------------------------------- test references
+GAITS = {"walk": (0.4, 0.0, 1.6), "trot": (0.7, 0.0, 2.2), "turn": (0.25, 0.5, 1.6), "stand": (0.0, 0.0, 0.0)}
+
+
+def synthetic_clip(spec, kind: str = "walk", seconds: float = 12.0, fps: float = 50.0, speed_scale: float = 1.0,
+                   amplitude: float = 0.25, seed: int = 0, name: str | None = None) -> MotionClip:
+    """A simple kinematic reference: default pose, root gliding at constant speed/yaw rate at the nominal
+    height, each leg swinging sinusoidally (legs alternate phase; trot-like). Not physically consistent — for
+    tests and smoke runs; real training uses corrected references or ``xmorph.motion.synth``."""
+    if kind not in GAITS:
+        raise ValueError(f"unknown synthetic gait {kind!r}; valid: {', '.join(GAITS)}")
+    vx, wz, freq = GAITS[kind]
+    vx *= speed_scale
+    rng = np.random.default_rng(seed)
+    frames = int(round(seconds * fps)) + 1
+    t = np.arange(frames) / fps
+    phase0 = rng.uniform(0, 2 * np.pi)
+    q = np.tile(spec.default_pose, (frames, 1)).astype(np.float64)
+    parts = list(spec.parts.values()) or [spec.joint_names]
+    for i, joints in enumerate(parts):
+        leg_phase = phase0 + np.pi * ((i + (i // 2)) % 2)
+        for k, j in enumerate(spec.joint_index([n for n in joints if n in spec.joint_names])):
+            if k == 0:
+                continue                            # the abduction/base joint stays put
+            lo, hi = spec.joint_limits[j]
+            amp = amplitude * (0.6 if k == 1 else 1.0) * (1 if freq > 0 else 0)
+            q[:, j] = np.clip(q[:, j] + amp * np.sin(2 * np.pi * freq * t + leg_phase + 0.5 * k), lo, hi)
+    psi = wz * t
+    dx = vx * np.cos(psi) / fps
+    dy = vx * np.sin(psi) / fps
+    root = np.zeros((frames, 3))
+    root[1:, 0] = np.cumsum(dx[:-1])
+    root[1:, 1] = np.cumsum(dy[:-1])
+    root[:, 2] = spec.nominal_base_height
+    quat_ = np.stack([np.cos(psi / 2), 0 * psi, 0 * psi, np.sin(psi / 2)], axis=1)
+    return MotionClip.from_arrays(q, root, quat_, robot=spec.name, joint_names=spec.joint_names, fps=fps,
+                                  name=name or f"{kind}_{seed}", meta={"source": "synthetic"})
+
+
+def load_references(cfg, spec, fps: float) -> tuple[list[MotionClip], list[MotionClip]]:
+    """(train, held-out) clips from a :class:`~xmorph.track.config.ReferenceCfg`."""
+    from pathlib import Path
+
+    clips: list[MotionClip] = []
+    if cfg.source == "synthetic":
+        for kind in cfg.kinds:
+            for i in range(cfg.clips_per_kind):
+                clips.append(synthetic_clip(spec, kind, cfg.clip_s, fps, speed_scale=0.8 + 0.2 * i, seed=cfg.seed + i,
+                                            name=f"{kind}_{i}"))
+    elif cfg.source == "synth":
+        from xmorph.motion import synth  # noqa: F401  (the synthesized library, when present)
+
+        raise NotImplementedError("references.source: synth — wire xmorph.motion.synth here when it lands")
+    else:
+        folder = Path(cfg.source)
+        files = sorted(folder.glob("*.npz"))
+        if not files:
+            raise FileNotFoundError(f"references.source {folder}: no .npz clips there")
+        clips = [MotionClip.load(f) for f in files]
+        for c in clips:
+            c.check_robot(spec)
+    n_held = int(math.floor(len(clips) * cfg.held_out))
+    rng = np.random.default_rng(cfg.seed)
+    order = rng.permutation(len(clips))
+    held = [clips[i] for i in sorted(order[:n_held])]
+    train = [clips[i] for i in sorted(order[n_held:])]
+    return train or clips, held

@@ -1,0 +1,185 @@
+"""Tracking env: config validation, specs, partial reset, determinism, terms on hand-made states, prior, DR."""
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import torch
+
+from xmorph.errors import SpecError
+from xmorph.track import terms as T
+from xmorph.track.config import load_track_config, prior_scale, track_config
+from xmorph.track.reference import AdaptiveSampler, ReferenceLibrary, synthetic_clip
+
+RECIPE = "recipes/go2_locomotion.yaml"
+SMALL = {"env": {"num_envs": 4, "threads": 1}, "references": {"clips_per_kind": 1, "clip_s": 4.0, "held_out": 0.0}}
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return load_track_config(RECIPE, overrides=SMALL)
+
+
+@pytest.fixture(scope="module")
+def env(cfg):
+    from xmorph.track.env import TrackingEnv
+
+    return TrackingEnv(cfg, seed=3)
+
+
+def test_recipes_load():
+    for robot in ("go2", "yuna", "b2_z1"):
+        c = load_track_config(f"recipes/{robot}_locomotion.yaml")
+        assert c.robot == robot and c.rewards and c.observations["policy"]
+
+
+def test_config_errors_name_key_and_valid_options():
+    base = {"robot": "go2", "observations": {"policy": {"projected_gravity": None}}}
+    with pytest.raises(SpecError, match="track.env.num_env.*num_envs"):
+        track_config({**base, "env": {"num_env": 3}}, "r.yaml")
+    with pytest.raises(SpecError, match="unknown term 'joint_pos_imitaton'.*joint_pos_imitation"):
+        track_config({**base, "rewards": {"joint_pos_imitaton": 1.0}}, "r.yaml")
+    with pytest.raises(SpecError, match="unknown parameter.*sigma"):
+        track_config({**base, "rewards": {"joint_pos_imitation": {"weight": 1.0, "sgima": 0.2}}}, "r.yaml")
+    with pytest.raises(SpecError, match="track.bogus"):
+        track_config({**base, "bogus": 1}, "r.yaml")
+
+
+def test_specs_and_rollout(env):
+    from torchrl.envs.utils import check_env_specs
+
+    check_env_specs(env)
+    td = env.rollout(10, break_when_any_done=False)
+    assert td.batch_size == torch.Size([4, 10])
+    assert torch.isfinite(td["next", "reward"]).all()
+    assert env.observation_spec["observation"].shape[-1] == td["observation"].shape[-1]
+
+
+def test_partial_reset_only_touches_masked_worlds(env):
+    env.reset()
+    td = env.rand_step(env.reset())
+    before = env._qpos.copy()
+    t_before = env.t.clone()
+    mask = torch.tensor([True, False, False, True]).unsqueeze(-1)
+    env.reset(td.set("_reset", mask))
+    after = env._qpos
+    assert np.array_equal(before[1], after[1]) and np.array_equal(before[2], after[2])
+    assert torch.equal(env.t[1:3], t_before[1:3])
+    assert env.ep_len[0] == 0 and env.ep_len[3] == 0
+
+
+def test_determinism_by_seed(cfg):
+    from xmorph.track.env import TrackingEnv
+
+    def run(seed):
+        e = TrackingEnv(cfg, seed=0)
+        e.set_seed(seed)
+        td = e.reset()
+        g = torch.Generator().manual_seed(0)
+        rewards = []
+        for _ in range(8):
+            td["action"] = torch.rand(4, 12, generator=g) * 2 - 1
+            _, td = e.step_and_maybe_reset(td)
+            rewards.append(td["observation"].clone())
+        return torch.stack(rewards)
+
+    a, b, c = run(7), run(7), run(8)
+    assert torch.equal(a, b)
+    assert not torch.equal(a, c)
+
+
+def test_apex_prior_drives_targets_toward_reference(env):
+    env.reset()
+    env.prior_override = 1.0
+    try:
+        td = env.reset()
+        q, q_next = env.s.q.clone(), env.ref("joint_pos", 1).clone()
+        td["action"] = torch.zeros(4, 12)
+        env.step(td)
+        ctrl = torch.from_numpy(env._ctrl[:, env.act_index]).float()
+        lo, hi = env.joint_limits[:, 0], env.joint_limits[:, 1]
+        expect = torch.minimum(torch.maximum(env.default_pose + (q_next - q), lo), hi)
+        assert torch.allclose(torch.minimum(torch.maximum(ctrl, lo), hi), expect, atol=1e-5)
+    finally:
+        env.prior_override = None
+
+
+def test_prior_schedules():
+    from xmorph.track.config import PriorCfg
+
+    assert prior_scale(PriorCfg(schedule="linear", iterations=100), 0) == 1.0
+    assert prior_scale(PriorCfg(schedule="linear", iterations=100), 50) == pytest.approx(0.5)
+    assert prior_scale(PriorCfg(schedule="linear", iterations=100), 200) == 0.0
+    assert prior_scale(PriorCfg(schedule="exp"), 1000) == pytest.approx(0.99 ** 240, rel=1e-6)   # DecAP: ≈ 0.09
+    assert prior_scale(PriorCfg(schedule="cosine", iterations=10, hold=5), 3) == 1.0
+    assert prior_scale(PriorCfg(schedule="cosine", iterations=10, hold=5), 15) == pytest.approx(0.0, abs=1e-9)
+
+
+def _fake_env(n=2, nj=3, k=2):
+    z = lambda *s: torch.zeros(*s)
+    s = SimpleNamespace(q=z(n, nj), qd=z(n, nj), qd_prev=z(n, nj), root_pos=z(n, 3), gravity_b=torch.tensor([[0, 0, -1.0]] * n),
+                        lin_vel_b=z(n, 3), ang_vel_b=z(n, 3), points_h=z(n, k, 3), points_w=z(n, k, 3), points_vel_w=z(n, k, 3),
+                        feet_contact=torch.zeros(n, k, dtype=torch.bool), bad_contact=torch.zeros(n, 2, dtype=torch.bool),
+                        torque=z(n, nj), action=z(n, nj), action_prev=z(n, nj), action_prev2=z(n, nj))
+    ref = {"joint_pos": z(n, nj), "root_pos": z(n, 3), "gravity_b": s.gravity_b.clone(), "lin_vel_b": z(n, 3),
+           "ang_vel_b": z(n, 3), "points_h": z(n, k, 3), "points_w": z(n, k, 3), "contact": torch.ones(n, k, dtype=torch.bool)}
+    return SimpleNamespace(s=s, ref=lambda key, offset=0: ref[key], refs=ref, num_feet=k, control_dt=0.02,
+                           joint_ids=lambda sel=None: slice(None), default_pose=z(nj), batch_size=(n,),
+                           joint_limits=torch.tensor([[-1.0, 1.0]] * nj))
+
+
+def test_reward_terms_on_hand_made_states():
+    e = _fake_env()
+    assert torch.allclose(T.REWARDS["joint_pos_imitation"](e, sigma=0.5), torch.ones(2))
+    e.s.q[0] = 0.5                                                     # mean sq err 0.25 → exp(-1)
+    assert T.REWARDS["joint_pos_imitation"](e, sigma=0.5)[0] == pytest.approx(math.exp(-1.0))
+    e.s.root_pos[1, 2] = 0.1
+    e.refs["root_pos"][1, 2] = 0.3
+    assert torch.allclose(T.REWARDS["base_height_error"](e), torch.tensor([0.0, 0.04]))
+    assert T.TERMINATIONS["base_height"](e, threshold=0.15).tolist() == [False, True]
+    e.s.feet_contact[0, 0] = True
+    e.s.points_vel_w[0, 0] = torch.tensor([0.3, 0.4, 1.0])
+    e.s.points_vel_w[0, 1] = torch.tensor([5.0, 5.0, 0.0])           # not in contact: no slip
+    assert T.REWARDS["foot_slip"](e)[0] == pytest.approx(0.25)
+    e.s.bad_contact[1] = True
+    assert T.REWARDS["undesired_contacts"](e).tolist() == [0.0, 2.0]
+    assert T.TERMINATIONS["undesired_contact"](e).tolist() == [False, True]
+    assert T.REWARDS["airborne"](e).tolist() == [0.0, 1.0]          # world 1: no foot down, reference has one
+    e.s.q[1] = torch.tensor([0.95, 0.0, -1.2])                        # soft limit 0.9: 0.05 + 0.3 beyond
+    assert T.REWARDS["joint_limits"](e, soft=0.9)[1] == pytest.approx(0.35, abs=1e-6)
+    e.s.gravity_b[0] = torch.tensor([0.0, math.sin(1.0), -math.cos(1.0)])
+    assert T.TERMINATIONS["orientation"](e, threshold=0.8).tolist() == [True, False]
+
+
+def test_adaptive_sampler_follows_failures():
+    from xmorph.spec import load_robot
+
+    spec = load_robot("go2")
+    lib = ReferenceLibrary([synthetic_clip(spec, "walk", 6.0, 50.0), synthetic_clip(spec, "trot", 6.0, 50.0, seed=1)], spec, 50.0)
+    smp = AdaptiveSampler(lib, bin_s=1.0, uniform_ratio=0.1, alpha=0.5)
+    g = torch.Generator().manual_seed(0)
+    clip, t = smp.sample(500, g)
+    assert (t < lib.lengths[clip]).all() and set(clip.tolist()) == {0, 1}
+    for _ in range(5):                                                # every episode of clip 1 fails in its bin 3
+        yes = torch.ones(8, dtype=torch.bool)
+        smp.update(torch.tensor([1] * 8), torch.tensor([170] * 8), yes, yes)
+    clip, t = smp.sample(1000, g)
+    frac = ((clip == 1) & (t >= 100) & (t < 200)).float().mean()       # bins 2–3 of clip 1
+    assert frac > 0.8
+
+
+def test_domain_randomisation_is_per_world(cfg):
+    from xmorph.track.env import TrackingEnv
+
+    over = {**SMALL, "randomisation": {"friction": [0.3, 1.0], "base_mass_offset": [-1.0, 2.0], "kp_scale": [0.8, 1.2],
+                                       "com_offset": {"x": [-0.05, 0.05]}, "push_interval_s": [0.02, 0.04],
+                                       "push_lin_vel": {"x": [-0.5, 0.5]}, "external_force": [-40, 40]}}
+    e = TrackingEnv(load_track_config(RECIPE, overrides=over), seed=1)
+    fr = e.batch.expanded("geom_friction")[:, 0, 0]
+    mass = e.batch.expanded("body_mass")[:, e.root_body_id]
+    assert len(set(np.round(fr, 6))) == 4 and len(set(np.round(mass, 6))) == 4
+    assert (fr >= 0.3).all() and (fr <= 1.0).all()
+    td = e.rollout(5, break_when_any_done=False)
+    assert torch.isfinite(td["next", "reward"]).all()
+    assert np.abs(e._xfrc[:, e.root_body_id, :3]).max() > 0
