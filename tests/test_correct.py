@@ -50,7 +50,7 @@ def test_config_from_mapping_and_errors():
         CorrectConfig.from_mapping({"loss": {"skatin": 1.0}}, "r.yaml", "correct")
     with pytest.raises(SpecError, match=r"correct\.modell: unknown key"):
         CorrectConfig.from_mapping({"modell": {}}, "r.yaml", "correct")
-    with pytest.raises(SpecError, match="expected a int"):
+    with pytest.raises(SpecError, match="expected int"):
         CorrectConfig.from_mapping({"train": {"epochs": "many"}}, "r.yaml", "correct")
     assert CorrectConfig.from_dict(cfg.to_dict()) == cfg
 

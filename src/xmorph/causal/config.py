@@ -9,10 +9,11 @@ joint-limit threshold 0.9, clips sampled evenly).
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
-from xmorph.errors import SpecError, closest
+from xmorph.errors import SpecError
+from xmorph.spec.config import apply_mapping
 
 
 @dataclass
@@ -65,25 +66,6 @@ class TrainConfig:
 SECTIONS = {"model": ModelConfig, "loss": LossConfig, "train": TrainConfig}
 
 
-def _apply(obj, values: Any, file: str, prefix: str):
-    if not isinstance(values, dict):
-        raise SpecError(file, prefix, f"expected a mapping, got {values!r}")
-    valid = {f.name for f in fields(obj)}
-    changes = {}
-    for key, value in values.items():
-        if key not in valid:
-            raise SpecError(file, f"{prefix}.{key}", "unknown key", closest(str(key), sorted(valid)))
-        default = getattr(obj, key)
-        kind = type(default)
-        if kind is float and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        if not isinstance(value, kind) or (kind is not bool and isinstance(value, bool)):
-            raise SpecError(file, f"{prefix}.{key}", f"expected a {kind.__name__}, got {value!r}",
-                            f"e.g. {key}: {default!r}")
-        changes[key] = value
-    return replace(obj, **changes)
-
-
 @dataclass
 class CausalConfig:
     model: ModelConfig = field(default_factory=ModelConfig)
@@ -101,7 +83,7 @@ class CausalConfig:
         for name, values in mapping.items():
             if name not in SECTIONS:
                 raise SpecError(file, f"{key}.{name}", "unknown key", f"valid: {', '.join(SECTIONS)}")
-            setattr(cfg, name, _apply(getattr(cfg, name), values, file, f"{key}.{name}"))
+            setattr(cfg, name, apply_mapping(getattr(cfg, name), values, file, f"{key}.{name}"))
         cfg.validate(file, key)
         return cfg
 
@@ -112,7 +94,7 @@ class CausalConfig:
             section, _, name = dotted.partition(".")
             if section not in SECTIONS:
                 raise SpecError(file, dotted, "unknown section", f"valid: {', '.join(SECTIONS)}")
-            setattr(cfg, section, _apply(getattr(cfg, section), {name: value}, file, section))
+            setattr(cfg, section, apply_mapping(getattr(cfg, section), {name: value}, file, section))
         cfg.validate(file, "causal")
         return cfg
 

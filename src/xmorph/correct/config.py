@@ -8,10 +8,11 @@ A recipe's ``correct:`` section maps onto :class:`CorrectConfig` (sections ``mod
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 from xmorph.errors import SpecError
+from xmorph.spec.config import apply_mapping
 
 
 @dataclass
@@ -145,12 +146,13 @@ class CorrectConfig:
         for layer, where in layers:
             _check_layer(layer, file, where)
             for section, values in layer.items():
-                setattr(cfg, section, _apply(getattr(cfg, section), values, file, f"{where}.{section}"))
+                setattr(cfg, section, apply_mapping(getattr(cfg, section), values, file, f"{where}.{section}"))
         for dotted, value in (overrides or {}).items():
             section, _, name = dotted.partition(".")
             if section not in SECTIONS:
                 raise SpecError(file, dotted, "unknown section", f"valid: {', '.join(SECTIONS)}")
-            setattr(cfg, section, _apply(getattr(cfg, section), {name: value}, file, f"{key}.{section}"))
+            setattr(cfg, section, apply_mapping(getattr(cfg, section), {name: value}, file, f"{key}.{section}"))
+        _check_non_negative(cfg, file, key)
         return cfg
 
 
@@ -164,20 +166,10 @@ def _check_layer(layer, file: str, where: str) -> None:
             raise SpecError(file, f"{where}.{section}", f"expected a mapping, got {values!r}")
 
 
-def _apply(obj, values: dict[str, Any], file: str, prefix: str):
-    valid = {f.name for f in fields(obj)}
-    changes = {}
-    for name, value in values.items():
-        if name not in valid:
-            raise SpecError(file, f"{prefix}.{name}", "unknown key", f"valid: {', '.join(sorted(valid))}")
-        default = getattr(obj, name)
-        kind = type(default)
-        if kind is float and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        if not isinstance(value, kind) or (kind is not bool and isinstance(value, bool)):
-            raise SpecError(file, f"{prefix}.{name}", f"expected a {kind.__name__}, got {value!r}",
-                            f"e.g. {name}: {default!r}")
-        if kind in (int, float) and value < 0:
-            raise SpecError(file, f"{prefix}.{name}", f"must be ≥ 0, got {value!r}")
-        changes[name] = value
-    return replace(obj, **changes)
+def _check_non_negative(cfg: "CorrectConfig", file: str, key: str) -> None:
+    """Every number of the corrector's config (weights, sizes, thresholds) is ≥ 0."""
+    for section in SECTIONS:
+        for f in fields(getattr(cfg, section)):
+            value = getattr(getattr(cfg, section), f.name)
+            if isinstance(value, (int, float)) and not isinstance(value, bool) and value < 0:
+                raise SpecError(file, f"{key}.{section}.{f.name}", f"must be ≥ 0, got {value!r}")

@@ -16,13 +16,13 @@ Layout (see ``docs/tracking.md`` and ``recipes/go2_locomotion.yaml``)::
 
 from __future__ import annotations
 
-import copy
 import inspect
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from xmorph.errors import SpecError, closest
+from xmorph.spec.config import apply_mapping
 from xmorph.track import terms as T
 
 
@@ -125,18 +125,6 @@ RANDOMISATION_KEYS = ("friction", "base_mass_offset", "base_mass_scale", "link_m
                       "external_force", "external_torque", "force_interval_s", "mount_offset", "mount_body")
 
 
-def _dataclass(cls, data: Any, file: str, key: str):
-    if data is None:
-        return cls()
-    if not isinstance(data, dict):
-        raise SpecError(file, key, f"expected a mapping, got {data!r}", f"valid keys: {', '.join(f.name for f in fields(cls))}")
-    valid = [f.name for f in fields(cls)]
-    for k in data:
-        if k not in valid:
-            raise SpecError(file, f"{key}.{k}", "unknown key", closest(str(k), valid))
-    return cls(**copy.deepcopy(data))
-
-
 def _terms(data: Any, table: dict, file: str, key: str, weighted: bool) -> list[TermCfg]:
     out = []
     if data is None:
@@ -189,7 +177,7 @@ def track_config(data: dict, file: str = "<recipe>", overrides: dict | None = No
     for g in obs:
         if g not in GROUPS:
             raise SpecError(file, f"track.observations.{g}", "unknown observation group", closest(str(g), list(GROUPS)))
-    prior = _dataclass(PriorCfg, data.get("prior"), file, "track.prior")
+    prior = apply_mapping(PriorCfg(), data.get("prior"), file, "track.prior")
     if prior.schedule not in SCHEDULES:
         raise SpecError(file, "track.prior.schedule", f"unknown schedule {prior.schedule!r}",
                         closest(prior.schedule, list(SCHEDULES)))
@@ -199,14 +187,14 @@ def track_config(data: dict, file: str = "<recipe>", overrides: dict | None = No
             raise SpecError(file, f"track.randomisation.{k}", "unknown key", closest(str(k), list(RANDOMISATION_KEYS)))
     cfg = TrackConfig(
         robot=str(data["robot"]),
-        references=_dataclass(ReferenceCfg, data.get("references"), file, "track.references"),
-        env=_dataclass(EnvCfg, data.get("env"), file, "track.env"),
+        references=apply_mapping(ReferenceCfg(), data.get("references"), file, "track.references"),
+        env=apply_mapping(EnvCfg(), data.get("env"), file, "track.env"),
         prior=prior,
         observations={g: _terms(obs.get(g), T.OBSERVATIONS, file, f"track.observations.{g}", False) for g in GROUPS},
         rewards=_terms(data.get("rewards"), T.REWARDS, file, "track.rewards", True),
         terminations=_terms(data.get("terminations"), T.TERMINATIONS, file, "track.terminations", False),
         randomisation=dict(rand),
-        ppo=_dataclass(PPOCfg, data.get("ppo"), file, "track.ppo"),
+        ppo=apply_mapping(PPOCfg(), data.get("ppo"), file, "track.ppo"),
         file=file,
     )
     if not cfg.observations["policy"]:
