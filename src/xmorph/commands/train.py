@@ -5,7 +5,8 @@ from __future__ import annotations
 import importlib
 
 # (command module, function adding its `train` subcommand)
-TRAINERS = [("correct", "add_train_correct"), ("causal", "add_train_causal"), ("track", "add_train_tracker")]
+TRAINERS = [("retarget", "add_train_retarget"), ("correct", "add_train_correct"), ("causal", "add_train_causal"),
+            ("track", "add_train_tracker")]
 
 
 def register(sub) -> None:

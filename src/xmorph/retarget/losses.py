@@ -1,0 +1,248 @@
+"""Retargeter losses (paper §3.2, Appendix B; constants from the authors' code), as plain functions and a
+TorchRL-style :class:`RetargetLoss` returning a TensorDict of weighted ``loss_*`` terms.
+
+Units: positions m, velocities m/s, yaw rates rad/s, angles rad; features are normalised per robot
+unless a function says otherwise. Every function averages over all leading dimensions.
+"""
+
+from __future__ import annotations
+
+import torch
+from pytorch_kinematics.transforms import quaternion_to_matrix
+from tensordict import TensorDict
+from torch import nn
+from torchrl.objectives import LossModule
+
+from xmorph.motion.features import FeatureLayout, integrate_root
+from xmorph.retarget.config import LossConfig
+from xmorph.retarget.modules import RetargetNet
+
+LOSS_KEYS = ("loss_rec", "loss_adv", "loss_cycle_latent", "loss_cycle_fk", "loss_cycle_motion", "loss_retar_vel",
+             "loss_retar_yaw", "loss_joint_limits", "loss_skating", "loss_grounding", "loss_ee")
+
+
+# ---------------------------------------------------------------------------------------------- functions
+def mse(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    return (a - b).pow(2).mean()
+
+
+def reconstruction_loss(pred: torch.Tensor, target: torch.Tensor, pos_pred: torch.Tensor | None = None,
+                        pos_target: torch.Tensor | None = None) -> torch.Tensor:
+    """MSE of normalised features [..., C], plus the MSE of FK positions [..., F, 3] (m²) if given."""
+    loss = mse(pred, target)
+    if pos_pred is not None:
+        loss = loss + mse(pos_pred, pos_target)
+    return loss
+
+
+def lsgan_generator_loss(score_fake: torch.Tensor) -> torch.Tensor:
+    """LSGAN generator term: mean (D(fake) − 1)²; zero when the discriminator scores fakes as real."""
+    return (score_fake - 1.0).pow(2).mean()
+
+
+def lsgan_discriminator_loss(score_real: torch.Tensor, score_fake: torch.Tensor) -> torch.Tensor:
+    """LSGAN discriminator term: ½[mean (D(real) − 1)² + mean D(fake)²]; zero for a perfect discriminator."""
+    return 0.5 * ((score_real - 1.0).pow(2).mean() + score_fake.pow(2).mean())
+
+
+def mapped_speed(speed: torch.Tensor, vmax_from: float, vmax_to: float, deadzone: float) -> torch.Tensor:
+    """The authors' velocity mapping as a target speed: below ``deadzone`` the speed is kept; above it
+    (s − dz)/(vmax_from − dz), clamped to [0, 1], is mapped onto the same fraction of (vmax_to − dz)."""
+    span_from = max(vmax_from - deadzone, 1e-3)
+    frac = ((speed - deadzone) / span_from).clamp(0.0, 1.0)
+    return torch.where(speed <= deadzone, speed, deadzone + frac * max(vmax_to - deadzone, 0.0))
+
+
+def retarget_velocity_loss(v_dst: torch.Tensor, v_src: torch.Tensor, vmax_src: float = 1.0, vmax_dst: float = 1.0,
+                           deadzone: float = 0.0) -> torch.Tensor:
+    """Root-velocity matching, v [..., 3] in the local heading frame (m/s): the horizontal velocity must
+    point the source's way at the mapped speed (:func:`mapped_speed`); z is matched directly (the
+    authors' ``retar_vel_map_z: false``). Zero when v_dst is exactly the mapped source velocity."""
+    speed = v_src[..., :2].norm(dim=-1, keepdim=True)
+    direction = v_src[..., :2] / speed.clamp(min=1e-6)
+    want = direction * mapped_speed(speed, vmax_src, vmax_dst, deadzone)
+    return mse(v_dst[..., :2], want.detach()) + mse(v_dst[..., 2], v_src[..., 2].detach())
+
+
+def retarget_yaw_loss(yaw_dst: torch.Tensor, yaw_src: torch.Tensor, scale: float = 1.0) -> torch.Tensor:
+    """Yaw-rate matching (rad/s): MSE of ω_dst − scale·ω_src; zero when the target turns ``scale`` times as fast."""
+    return mse(yaw_dst, scale * yaw_src.detach())
+
+
+def joint_limit_loss(joint_pos: torch.Tensor, limits: torch.Tensor, threshold: float = 0.85) -> torch.Tensor:
+    """Soft joint limits: with u = (q − lower)/(upper − lower), the mean of relu(|u − ½| − threshold/2)²;
+    zero while every joint stays inside the central ``threshold`` fraction of its range."""
+    lo, hi = limits[..., 0], limits[..., 1]
+    u = (joint_pos - lo) / (hi - lo).clamp(min=1e-6)
+    return torch.relu((u - 0.5).abs() - threshold / 2).pow(2).mean()
+
+
+def soft_contact(height: torch.Tensor, margin: float) -> torch.Tensor:
+    """Contact weight [..., T, F] of foot heights [..., T, F] above the ground (m): exp(−(max(h, 0)/σ)²),
+    σ = max(margin, 1e-3), then one [¼, ½, ¼] pass over time (edge-replicated), clamped to [0, 1]."""
+    sigma = max(margin, 1e-3)
+    c = torch.exp(-(height.clamp(min=0.0) / sigma) ** 2)
+    if c.shape[-2] >= 2:
+        prev = torch.cat([c[..., :1, :], c[..., :-1, :]], dim=-2)
+        nxt = torch.cat([c[..., 1:, :], c[..., -1:, :]], dim=-2)
+        c = 0.25 * prev + 0.5 * c + 0.25 * nxt
+    return c.clamp(0.0, 1.0)
+
+
+def skating_loss(foot_pos: torch.Tensor, weight: torch.Tensor, fps: float) -> torch.Tensor:
+    """Contact-weighted mean horizontal foot speed (m/s): foot_pos [..., T, F, 3], weight [..., T, F]; each
+    step t→t+1 weighs by the mean of the weights at t and t+1. Zero when contact feet do not slide."""
+    speed = (foot_pos[..., 1:, :, :2] - foot_pos[..., :-1, :, :2]).norm(dim=-1) * fps
+    w = 0.5 * (weight[..., 1:, :] + weight[..., :-1, :])
+    return (w * speed).sum() / w.sum().clamp(min=1e-6)
+
+
+def grounding_loss(foot_height: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
+    """Contact-weighted mean squared foot height above the ground (m²), foot_height [..., T, F]; penalises
+    floating and penetration alike. Zero when every weighted foot is exactly on the ground."""
+    return (weight * foot_height.pow(2)).sum() / weight.sum().clamp(min=1e-6)
+
+
+def ee_displacement_loss(pos_dst: torch.Tensor, pos_src: torch.Tensor, ref_frames: int = 5) -> torch.Tensor:
+    """End-effector matching, mode ``disp``: positions [..., T, E, 3] (root frame, m) minus their mean over
+    the first ``ref_frames`` frames must agree. Zero when the target EEs move like the source EEs."""
+    k = max(1, min(ref_frames, pos_dst.shape[-3]))
+    d_dst = pos_dst - pos_dst[..., :k, :, :].mean(-3, keepdim=True)
+    d_src = pos_src - pos_src[..., :k, :, :].mean(-3, keepdim=True)
+    return mse(d_dst, d_src.detach())
+
+
+# ---------------------------------------------------------------------------------------------- module
+class RetargetLoss(LossModule):
+    """All generator losses of one training step, both directions (source→target and target→source).
+
+    Input TensorDict (batch size ``[]``; the two batches are unpaired and may differ in size):
+        ``("source", "features")`` [Bs, T, n_s+4], ``("target", "features")`` [Bt, T, n_t+4], normalised.
+    Output TensorDict: the weighted terms :data:`LOSS_KEYS` (scalars), plus the detached fakes
+    ``("fake", side)`` used by :meth:`discriminator_loss`. Physics (skating, grounding) and EE terms
+    act on the retargeted source→target motion, as in the paper.
+
+    Args:
+        net: the :class:`RetargetNet`.
+        cfg: the loss weights.
+        fps: frame rate of the features (Hz).
+        vmax: {side: speed (m/s) at the configured percentile of that robot's training data}.
+    """
+
+    def __init__(self, net: RetargetNet, cfg: LossConfig | None = None, fps: float = 30.0,
+                 vmax: dict[str, float] | None = None):
+        super().__init__()
+        self.net, self.cfg, self.fps = net, cfg or LossConfig(), float(fps)
+        self.vmax = dict(vmax or {"source": 1.0, "target": 1.0})
+        for side in ("source", "target"):
+            robot = net.robot(side)
+            self.register_buffer(f"limits_{side}", torch.as_tensor(robot.joint_limits, dtype=torch.float32))
+            # foot-point height when standing in the default pose: the "on the ground" reference
+            with torch.no_grad():
+                q = torch.as_tensor(robot.default_pose, dtype=torch.float32)
+                pos = net.fk[side](q, torch.tensor([0.0, 0.0, robot.nominal_base_height]),
+                                   torch.tensor([1.0, 0.0, 0.0, 0.0])).positions(net.contacts[side])
+            self.register_buffer(f"clearance_{side}", pos[..., 2].clamp(min=0.0))
+
+    def _split(self, side: str, raw: torch.Tensor):
+        n = self.net.robot(side).num_joints
+        return raw[..., :n], raw[..., n: n + 3], raw[..., n + 3]
+
+    def world_points(self, side: str, raw: torch.Tensor, local: torch.Tensor) -> torch.Tensor:
+        """World positions [B, T, F, 3] from root-frame positions ``local`` [B, T, F, 3] and the root integrated
+        from raw features [B, T, C] (zero_nominal: the root starts at the nominal base height, ground z = 0)."""
+        robot = self.net.robot(side)
+        start = torch.tensor([0.0, 0.0, robot.nominal_base_height], dtype=raw.dtype)
+        pos, quat = integrate_root(raw, self.fps, FeatureLayout(robot.num_joints), start_pos=start)
+        return torch.einsum("btij,btfj->btfi", quaternion_to_matrix(quat), local) + pos[..., None, :]
+
+    def forward(self, tensordict: TensorDict) -> TensorDict:
+        net, cfg = self.net, self.cfg
+        out = {k: torch.zeros(()) for k in LOSS_KEYS}
+        passes = {}
+        for a, b in (("source", "target"), ("target", "source")):
+            x = tensordict[a, "features"]
+            z = net.encode(a, x)
+            fake = net.decode(b, z)
+            z_cyc = net.encode(b, fake)
+            passes[a] = dict(x=x, z=z, rec=net.decode(a, z), fake=fake, z_cyc=z_cyc, cyc=net.decode(a, z_cyc))
+        # one FK call per robot: [input | reconstruction | cycle | fake from the other side]
+        raw, pos = {}, {}
+        for a, b in (("source", "target"), ("target", "source")):
+            n = net.robot(a).num_joints
+            r = {k: net.denormalize(a, passes[a][k]) for k in ("x", "rec", "cyc")}
+            r["fake"] = net.denormalize(a, passes[b]["fake"])
+            sizes = [r[k].shape[0] for k in ("x", "rec", "cyc", "fake")]
+            local = net.local_fk(a, torch.cat([r[k][..., :n] for k in ("x", "rec", "cyc", "fake")]))
+            raw[a], pos[a] = r, dict(zip(("x", "rec", "cyc", "fake"), local.split(sizes)))
+        for a, b in (("source", "target"), ("target", "source")):
+            p, n_a = passes[a], net.robot(a).num_joints
+            pos_x = pos[a]["x"].detach()
+            out["loss_rec"] = out["loss_rec"] + cfg.rec * reconstruction_loss(p["rec"], p["x"], pos[a]["rec"], pos_x)
+            if cfg.adv:
+                nb = len(net.body_names[b])
+                n_b = net.robot(b).num_joints
+                score = net.discriminators[b](pos[b]["fake"][..., :nb, :], raw[b]["fake"][..., n_b: n_b + 4])
+                out["loss_adv"] = out["loss_adv"] + cfg.adv * lsgan_generator_loss(score)
+            out["loss_cycle_latent"] = out["loss_cycle_latent"] + cfg.cycle_latent * mse(p["z_cyc"], p["z"])
+            out["loss_cycle_motion"] = out["loss_cycle_motion"] + cfg.cycle_motion * mse(p["cyc"][..., :n_a],
+                                                                                           p["x"][..., :n_a])
+            out["loss_cycle_fk"] = out["loss_cycle_fk"] + cfg.cycle_fk * mse(pos[a]["cyc"], pos_x)
+            q_f, v_f, w_f = self._split(b, raw[b]["fake"])
+            _, v_x, w_x = self._split(a, raw[a]["x"])
+            out["loss_retar_vel"] = out["loss_retar_vel"] + cfg.retar_vel * retarget_velocity_loss(
+                v_f, v_x, self.vmax[a], self.vmax[b], cfg.vel_deadzone)
+            scale = cfg.yaw_rate_scale if a == "source" else 1.0 / max(cfg.yaw_rate_scale, 1e-6)
+            out["loss_retar_yaw"] = out["loss_retar_yaw"] + cfg.retar_yaw * retarget_yaw_loss(w_f, w_x, scale)
+            out["loss_joint_limits"] = out["loss_joint_limits"] + cfg.joint_limits * joint_limit_loss(
+                q_f, getattr(self, f"limits_{b}"), cfg.joint_limit_threshold)
+        out.update(self._physics(raw["source"]["x"], pos["source"]["x"], raw["target"]["fake"], pos["target"]["fake"]))
+        td = TensorDict(out, batch_size=[])
+        td["fake"] = TensorDict({a: passes[b]["fake"].detach() for a, b in (("target", "source"), ("source", "target"))},
+                                batch_size=[])
+        return td
+
+    def _physics(self, raw_src, local_src, raw_dst, local_dst) -> dict[str, torch.Tensor]:
+        net, cfg = self.net, self.cfg
+        terms = {"loss_skating": torch.zeros(()), "loss_grounding": torch.zeros(()), "loss_ee": torch.zeros(())}
+        if cfg.skating or cfg.grounding:
+            ci_s = self.net.fk["source"].names
+            ci_t = self.net.fk["target"].names
+            with torch.no_grad():
+                src_local = local_src[..., [ci_s.index(c) for c in net.contacts["source"]], :]
+                src_feet = self.world_points("source", raw_src, src_local)
+                src_gate = soft_contact(src_feet[..., 2] - self.clearance_source, cfg.ground_margin).amax(-1)
+            feet = self.world_points("target", raw_dst, local_dst[..., [ci_t.index(c) for c in net.contacts["target"]], :])
+            height = feet[..., 2] - self.clearance_target
+            with torch.no_grad():
+                dst_contact = soft_contact(height, cfg.ground_margin)
+            if cfg.skating:
+                terms["loss_skating"] = cfg.skating * skating_loss(feet, dst_contact * src_gate[..., None], self.fps)
+            if cfg.grounding:
+                terms["loss_grounding"] = cfg.grounding * grounding_loss(height, src_gate[..., None].expand_as(height))
+        if cfg.ee and net.ees["target"]:
+            names_s, names_t = net.fk["source"].names, net.fk["target"].names
+            src = local_src[..., [names_s.index(e) for e in net.ees["source"]], :].detach()
+            dst = local_dst[..., [names_t.index(e) for e in net.ees["target"]], :]
+            terms["loss_ee"] = cfg.ee * ee_displacement_loss(dst, src, cfg.ee_ref_frames)
+        return terms
+
+    def discriminator_loss(self, tensordict: TensorDict, losses: TensorDict) -> TensorDict:
+        """``loss_disc``: LSGAN on real features of each side vs. the detached fakes in ``losses``."""
+        total = torch.zeros(())
+        for side in ("source", "target"):
+            disc = self.net.discriminators[side]
+            with torch.no_grad():
+                real_in = self.net.disc_inputs(side, tensordict[side, "features"])
+                fake_in = self.net.disc_inputs(side, losses["fake", side])
+            total = total + lsgan_discriminator_loss(disc(*real_in), disc(*fake_in))
+        return TensorDict({"loss_disc": self.cfg.adv * total}, batch_size=[])
+
+
+def total_loss(losses: TensorDict) -> torch.Tensor:
+    """Sum of the ``loss_*`` generator terms."""
+    return sum(losses[k] for k in LOSS_KEYS)
+
+
+def generator_parameters(net: RetargetNet) -> list[nn.Parameter]:
+    return [p for name, p in net.named_parameters() if not name.startswith("discriminators.")]

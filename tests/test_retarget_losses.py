@@ -1,0 +1,128 @@
+"""Each retargeter loss is zero exactly when it should be, and positive otherwise."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+from tensordict import TensorDict
+from torchrl.objectives import LossModule
+
+from retarget_helpers import tiny_config
+from xmorph.retarget import losses as L
+from xmorph.retarget.modules import RetargetNet
+from xmorph.spec.task import load_task
+
+
+def test_reconstruction_and_cycle_terms():
+    x, pos = torch.randn(2, 8, 5), torch.randn(2, 8, 3, 3)
+    assert L.reconstruction_loss(x, x, pos, pos) == 0
+    assert L.reconstruction_loss(x + 0.1, x, pos, pos) > 0
+    assert L.reconstruction_loss(x, x, pos + 0.1, pos) > 0
+    assert L.mse(x, x) == 0 and L.mse(x, -x) > 0
+
+
+def test_lsgan():
+    ones, zeros = torch.ones(4, 3), torch.zeros(4, 3)
+    assert L.lsgan_generator_loss(ones) == 0 and L.lsgan_generator_loss(zeros) == 1
+    assert L.lsgan_discriminator_loss(ones, zeros) == 0 and L.lsgan_discriminator_loss(zeros, ones) == 1
+
+
+def test_velocity_mapping():
+    v = torch.tensor([[0.03, 0.0, 0.1], [0.5, 0.5, 0.0], [3.0, 0.0, -0.2]])
+    assert L.retarget_velocity_loss(v, v, 5.0, 5.0, 0.0) < 1e-12  # same robot scale: identity
+    assert L.retarget_velocity_loss(v, v, 1.0, 1.0, 0.0) > 0  # speeds above vmax saturate
+    assert L.retarget_velocity_loss(v * 0.5, v, 5.0, 5.0, 0.0) > 0
+    # half the speed range: a source at vmax_src must move at vmax_dst, in the same direction
+    src = torch.tensor([[2.0, 0.0, 0.0]])
+    assert L.retarget_velocity_loss(torch.tensor([[1.0, 0.0, 0.0]]), src, 2.0, 1.0, 0.0) < 1e-12
+    assert L.retarget_velocity_loss(torch.tensor([[0.0, 1.0, 0.0]]), src, 2.0, 1.0, 0.0) > 0
+    # below the dead zone the speed is kept
+    slow = torch.tensor([[0.04, 0.0, 0.0]])
+    assert L.retarget_velocity_loss(slow, slow, 2.0, 1.0, 0.05) < 1e-12
+    assert torch.allclose(L.mapped_speed(torch.tensor([0.05, 1.025, 5.0]), 2.0, 1.0, 0.05),
+                          torch.tensor([0.05, 0.525, 1.0]))
+
+
+def test_yaw_rate():
+    w = torch.randn(3, 10)
+    assert L.retarget_yaw_loss(0.5 * w, w, 0.5) == 0 and L.retarget_yaw_loss(w, w, 0.5) > 0
+
+
+def test_joint_limits():
+    limits = torch.tensor([[-1.0, 1.0], [0.0, 2.0]])
+    inside = torch.tensor([[0.84, 1.0], [-0.84, 1.84]])
+    assert L.joint_limit_loss(inside, limits, 0.85) == 0
+    assert L.joint_limit_loss(torch.tensor([[0.9, 1.0]]), limits, 0.85) > 0
+    assert L.joint_limit_loss(torch.tensor([[0.0, -0.5]]), limits, 0.85) > 0
+
+
+def test_soft_contact_rule():
+    h = torch.tensor([-0.01, 0.0, 0.025, 0.1]).expand(5, 4)  # [T, F], constant in time
+    c = L.soft_contact(h, 0.025)
+    assert torch.allclose(c[:, :2], torch.ones(5, 2)) and torch.allclose(c[:, 2], torch.full((5,), 0.3679), atol=1e-4)
+    assert (c[:, 3] < 1e-6).all()
+
+
+def test_skating():
+    T, F = 6, 2
+    still = torch.zeros(T, F, 3)
+    slide = still.clone()
+    slide[:, :, 0] = torch.arange(T, dtype=torch.float32)[:, None] * 0.01
+    ones = torch.ones(T, F)
+    assert L.skating_loss(still, ones, 30) == 0
+    assert torch.isclose(L.skating_loss(slide, ones, 30), torch.tensor(0.3))
+    assert L.skating_loss(slide, torch.zeros(T, F), 30) == 0  # swing feet may move
+    lifted = slide.clone()
+    lifted[:, :, 2] = torch.arange(T, dtype=torch.float32)[:, None]  # vertical motion is no skating
+    lifted[:, :, 0] = 0
+    assert L.skating_loss(lifted, ones, 30) == 0
+
+
+def test_grounding():
+    w = torch.ones(4, 2)
+    assert L.grounding_loss(torch.zeros(4, 2), w) == 0
+    assert L.grounding_loss(torch.full((4, 2), 0.05), w) > 0
+    assert L.grounding_loss(torch.full((4, 2), -0.05), w) > 0
+    assert L.grounding_loss(torch.full((4, 2), 0.05), torch.zeros(4, 2)) == 0
+
+
+def test_end_effector_displacement():
+    src = torch.randn(2, 10, 2, 3)
+    assert L.ee_displacement_loss(src + torch.tensor([0.3, -0.2, 0.1]), src, 5) < 1e-12  # offsets do not count
+    assert L.ee_displacement_loss(src * 0.5, src, 5) > 0
+
+
+@pytest.fixture(scope="module")
+def loss_module():
+    torch.manual_seed(0)
+    task = load_task("go2_locomanip")
+    cfg = tiny_config("go2_locomanip")
+    return RetargetLoss(RetargetNet(task, cfg.model), cfg.loss, 30.0)
+
+
+def RetargetLoss(*args, **kwargs):
+    return L.RetargetLoss(*args, **kwargs)
+
+
+def test_retarget_loss_terms(loss_module):
+    assert isinstance(loss_module, LossModule)
+    td = TensorDict({("source", "features"): torch.randn(3, 16, 33), ("target", "features"): torch.randn(2, 16, 16)},
+                    batch_size=[])
+    out = loss_module(td)
+    assert set(L.LOSS_KEYS) <= set(out.keys())
+    for k in L.LOSS_KEYS:
+        assert out[k].shape == () and torch.isfinite(out[k]), k
+    assert out["loss_ee"] > 0 and out["loss_rec"] > 0
+    L.total_loss(out).backward()
+    grads = [p.grad for p in L.generator_parameters(loss_module.net)]
+    assert any(g is not None and g.abs().sum() > 0 for g in grads)
+    loss_module.net.zero_grad(set_to_none=True)
+    d = loss_module.discriminator_loss(td, out)["loss_disc"]
+    d.backward()
+    assert any(p.grad is not None for p in loss_module.net.discriminators.parameters())
+    assert all(p.grad is None for p in L.generator_parameters(loss_module.net))  # fakes are detached
+
+
+def test_feet_reference_height(loss_module):
+    """Standing in the default pose at the nominal height puts the Go2 foot-sphere centres at their radius."""
+    assert torch.allclose(loss_module.clearance_target, torch.full((2,), 0.022), atol=0.01)
