@@ -31,6 +31,8 @@ RECIPE_KEYS = ("name", "description", "extends", "task", "profiles")
 
 # stage section → "module:callable" that turns (mapping, file, key) into the stage's config object
 STAGES: dict[str, str] = {
+    "library": "xmorph.pipeline.config:LibraryConfig.from_mapping",
+    "metrics": "xmorph.pipeline.config:MetricsConfig.from_mapping",
     "track": "xmorph.track.config:TrackConfig.from_mapping",
     "retarget": "xmorph.retarget.config:RetargetConfig.from_mapping",
     "correct": "xmorph.correct.config:CorrectConfig.from_mapping",

@@ -1,0 +1,1 @@
+"""Recipes → stages: the one-command pipeline (``xmorph run``), stage caching and the run report."""

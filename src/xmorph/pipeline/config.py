@@ -1,0 +1,33 @@
+"""Recipe sections owned by the pipeline itself: ``library`` (motion data) and ``metrics``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from xmorph.spec.config import apply_mapping
+
+
+@dataclass
+class LibraryConfig:
+    """Training motion: synthesized libraries of both robots (minutes of motion) plus imported source files."""
+
+    source_minutes: float = 10.0
+    target_minutes: float = 10.0
+    seed: int = 0
+    fps: float = 30.0
+    source_files: list = field(default_factory=list)  # paths of G1 motion files (any importable format)
+
+    @classmethod
+    def from_mapping(cls, mapping, file: str = "<recipe>", key: str = "library") -> "LibraryConfig":
+        return apply_mapping(cls(), mapping, file, key)
+
+
+@dataclass
+class MetricsConfig:
+    """Evaluation settings of the report (held-out clips are those of the library's validation split)."""
+
+    held_out: float = 0.2
+
+    @classmethod
+    def from_mapping(cls, mapping, file: str = "<recipe>", key: str = "metrics") -> "MetricsConfig":
+        return apply_mapping(cls(), mapping, file, key)

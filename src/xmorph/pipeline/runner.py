@@ -1,0 +1,92 @@
+"""``xmorph run RECIPE``: execute the stages in order, caching each by a hash of its inputs and config.
+
+Each stage writes into ``OUT/<stage>-<hash8>/``; the hash covers the stage name, its recipe sections,
+the task, the hashes of the stages it needs and xmorph's version, so a changed setting re-runs exactly
+the stages it affects. A stage is done when its ``stage.json`` says so; a directory without it is an
+interrupted stage, resumed (training stages resume from their last checkpoint). Then ``report.md`` and
+``report.json`` gather every stage's figures.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import shutil
+import time
+from pathlib import Path
+
+import xmorph
+from xmorph.errors import XMorphError
+from xmorph.pipeline.report import write_report
+from xmorph.pipeline.stages import STAGES, Stage, StageContext, get_stage, stage_names
+from xmorph.spec.recipe import Recipe, load_recipe
+from xmorph.spec.yaml_io import write_text_atomic
+
+DONE = "stage.json"
+
+
+def stage_hash(recipe: Recipe, stage: Stage, upstream: dict[str, str]) -> str:
+    """Hash of everything that determines ``stage``'s output."""
+    sections = {name: dataclasses.asdict(recipe.config(name)) for name in stage.sections}
+    payload = {"stage": stage.name, "task": recipe.task.name, "sections": sections, "version": xmorph.__version__,
+               "needs": {n: upstream[n] for n in stage.needs}}
+    return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def plan(selected: list[str] | None, from_stage: str | None) -> list[str]:
+    """The stage names to run, in pipeline order."""
+    names = stage_names()
+    if selected:
+        for name in selected:
+            get_stage(name)
+        return [n for n in names if n in selected]
+    if from_stage:
+        get_stage(from_stage)
+        return names[names.index(from_stage):]
+    return names
+
+
+def run_pipeline(recipe_name: str, profile: str | None = None, out: str | Path | None = None,
+                 stages: list[str] | None = None, from_stage: str | None = None, progress: bool = True,
+                 log=print) -> dict:
+    """Run the selected stages of ``recipe_name``; returns the report dict (also written to OUT/report.json)."""
+    recipe = load_recipe(recipe_name, profile)
+    out = Path(out or Path("runs") / f"{recipe.name}-{profile or 'default'}")
+    out.mkdir(parents=True, exist_ok=True)
+    todo = plan(stages, from_stage)
+    hashes: dict[str, str] = {}
+    dirs: dict[str, Path] = {}
+    results: dict[str, dict] = {}
+    for stage in STAGES:
+        hashes[stage.name] = stage_hash(recipe, stage, hashes)
+        dirs[stage.name] = out / f"{stage.name}-{hashes[stage.name][:8]}"
+        done_file = dirs[stage.name] / DONE
+        if stage.name not in todo:
+            if done_file.is_file():
+                results[stage.name] = json.loads(done_file.read_text())
+            continue
+        missing = [n for n in stage.needs if not (dirs[n] / DONE).is_file()]
+        if missing:
+            raise XMorphError(f"stage {stage.name!r} needs {missing} — run them first (drop --stages, or add them)")
+        if from_stage == stage.name and dirs[stage.name].exists():
+            shutil.rmtree(dirs[stage.name])  # --from: start this stage afresh; later stages re-key by hash
+        if done_file.is_file():
+            results[stage.name] = json.loads(done_file.read_text())
+            log(f"[cached] {stage.name} ({dirs[stage.name].name})")
+            continue
+        resume = dirs[stage.name].exists()
+        dirs[stage.name].mkdir(parents=True, exist_ok=True)
+        log(f"[{'resume' if resume else 'run'}] {stage.name}: {stage.help}")
+        start = time.perf_counter()
+        ctx = StageContext(recipe=recipe, out=dirs[stage.name], inputs={n: dirs[n] for n in stage.needs},
+                           resume=resume, progress=progress)
+        figures = stage.run(ctx)
+        record = {"stage": stage.name, "hash": hashes[stage.name], "seconds": round(time.perf_counter() - start, 2),
+                  "figures": figures}
+        write_text_atomic(done_file, json.dumps(record, indent=2, default=float))
+        results[stage.name] = record
+    report = {"recipe": recipe.name, "profile": profile, "task": recipe.task.name, "out": str(out),
+              "stages": results, "dirs": {k: str(v) for k, v in dirs.items()}}
+    write_report(report, out)
+    return report

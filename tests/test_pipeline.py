@@ -1,0 +1,77 @@
+"""The pipeline runner: stage order, caching by hash, resume of an interrupted stage, --stages/--from, report."""
+
+import json
+
+import pytest
+import yaml
+
+from xmorph.errors import XMorphError
+from xmorph.pipeline import runner, stages
+from xmorph.pipeline.stages import Stage
+
+CALLS = []
+
+
+def _stage(name, needs=(), sections=(), fail_once=None):
+    def run(ctx):
+        CALLS.append((name, ctx.resume))
+        (ctx.out / "artifact.txt").write_text(name)
+        if fail_once is not None and not fail_once:
+            fail_once.append(1)
+            raise KeyboardInterrupt  # a kill in the middle of the stage
+        for n in needs:
+            assert (ctx.inputs[n] / "artifact.txt").read_text() == n
+        return {"value": len(CALLS)}
+    return Stage(name, run, tuple(needs), tuple(sections), f"fake {name}")
+
+
+@pytest.fixture
+def fake_pipeline(monkeypatch, tmp_path):
+    CALLS.clear()
+    flag = []
+    fake = [_stage("a", sections=("library",)), _stage("b", ("a",), fail_once=flag), _stage("c", ("b",))]
+    monkeypatch.setattr(stages, "STAGES", fake)
+    monkeypatch.setattr(runner, "STAGES", fake)
+    recipe = tmp_path / "r.yaml"
+    recipe.write_text(yaml.safe_dump({"name": "r", "task": "go2_locomotion", "library": {"source_minutes": 1.0}}))
+    return recipe
+
+
+def test_run_cache_resume_and_report(fake_pipeline, tmp_path):
+    out = tmp_path / "run"
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_pipeline(str(fake_pipeline), out=out, log=lambda *_: None)
+    assert CALLS == [("a", False), ("b", False)]
+    report = runner.run_pipeline(str(fake_pipeline), out=out, log=lambda *_: None)
+    assert CALLS[2:] == [("b", True), ("c", False)], "a is cached, b resumes, c runs"
+    assert set(report["stages"]) == {"a", "b", "c"} and (out / "report.md").is_file()
+    assert json.loads((out / "report.json").read_text())["recipe"] == "r"
+    runner.run_pipeline(str(fake_pipeline), out=out, log=lambda *_: None)
+    assert len(CALLS) == 4, "everything cached"
+
+
+def test_changed_config_reruns_only_affected_stages(fake_pipeline, tmp_path):
+    out = tmp_path / "run"
+    for _ in range(2):
+        try:
+            runner.run_pipeline(str(fake_pipeline), out=out, log=lambda *_: None)
+        except KeyboardInterrupt:
+            pass
+    before = len(CALLS)
+    fake_pipeline.write_text(yaml.safe_dump({"name": "r", "task": "go2_locomotion", "library": {"source_minutes": 2.0}}))
+    runner.run_pipeline(str(fake_pipeline), out=out, log=lambda *_: None)
+    assert [c[0] for c in CALLS[before:]] == ["a", "b", "c"], "a's section changed: a and everything after re-key"
+
+
+def test_stages_selection_needs_upstream(fake_pipeline, tmp_path):
+    with pytest.raises(XMorphError, match="needs"):
+        runner.run_pipeline(str(fake_pipeline), out=tmp_path / "x", stages=["c"], log=lambda *_: None)
+    with pytest.raises(XMorphError, match="unknown stage"):
+        runner.plan(["nope"], None)
+    assert runner.plan(None, "b") == ["b", "c"]
+
+
+def test_real_stage_list_is_ordered():
+    names = [s.name for s in stages.STAGES]
+    for i, s in enumerate(stages.STAGES):
+        assert all(names.index(n) < i for n in s.needs), s.name
