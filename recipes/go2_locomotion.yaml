@@ -97,12 +97,13 @@ profiles:
     library: {source_minutes: 1.0, target_minutes: 1.0}
     retarget:
       model: {ff_dim: 64, dis_hidden: 32, dis_layers: 2}
-      train: {batch_size: 16, window: 32, stride: 16, steps: 60, val_every: 30, ckpt_every: 30, log_every: 10}
+      train: {batch_size: 16, window: 32, stride: 16, steps: 60, val_every: 30, ckpt_every: 30, log_every: 10,
+              threads: 1}
     correct:
       model: {hidden: 48, num_blocks: 3}
-      train: {epochs: 2, max_frames: 240}
+      train: {epochs: 2, max_frames: 240, threads: 1}
     causal:
-      train: {steps: 40, batch_size: 32, val_every: 20, ckpt_every: 20}
+      train: {steps: 40, batch_size: 32, val_every: 20, ckpt_every: 20, threads: 1}
     track:
       env: {num_envs: 16}
       ppo: {hidden: [64, 64], iterations: 2}

@@ -14,7 +14,8 @@ import xmorph  # noqa: F401  (sets MUJOCO_GL before mujoco is imported)
 from xmorph.commands.output import errors
 from xmorph.errors import SpecErrors, XMorphError
 
-COMMAND_MODULES = ["spec", "motion", "metrics", "render", "train", "retarget", "correct", "eval", "causal", "run", "bench", "demo"]
+COMMAND_MODULES = ["spec", "motion", "library", "metrics", "render", "train", "retarget", "correct", "eval", "causal",
+                   "run", "bench", "demo"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,8 +1,12 @@
-"""``xmorph demo`` (``make demo``): the embedded default job until the full pipeline lands.
+"""``xmorph demo`` (``make demo``): the embedded default job, no downloads.
 
-For every shipped robot: validate the spec, check FK against MuJoCo, hold the standing pose for 2 s
-in simulation and render it; for every shipped task: validate and render source | target.
-Writes ``OUT/<name>.png`` and ``OUT/summary.json``; exit 1 if any check fails.
+1. Specs: for every shipped robot validate the spec, check FK against MuJoCo, hold the standing pose
+   for 2 s in simulation and render it; for every shipped task validate and render source | target.
+2. Pipeline: ``xmorph run go2_locomotion --profile demo`` — synthesized G1 and Go2 libraries →
+   retargeter → corrector → causal retargeter → PPO tracker → Table-1 evaluation, every stage tiny.
+3. A video of one clip: G1 source | raw Go2 reference | corrected reference.
+Writes ``OUT/<name>.png``, ``OUT/run/`` (report.md), ``OUT/retarget.mp4`` and ``OUT/summary.json``;
+exit 1 if any check fails. ``--specs-only`` stops after step 1.
 """
 
 from __future__ import annotations
@@ -38,7 +42,25 @@ def _robot_row(name: str, out: Path) -> dict:
             "image": str(out / f"{name}.png"), "ok": ok}
 
 
-def run_demo(out: Path, as_json: bool = False, console: Console | None = None) -> int:
+def run_pipeline_demo(out: Path, console: Console, quiet: bool) -> dict:
+    """Steps 2 and 3: the demo-profile pipeline and the side-by-side video of its first clip."""
+    from xmorph.motion.clip import MotionClip
+    from xmorph.pipeline.runner import run_pipeline
+    from xmorph.viz.video import render_clips
+
+    report = run_pipeline("go2_locomotion", "demo", out / "run", progress=not quiet,
+                          log=(lambda *_: None) if quiet else console.print)
+    dirs = {k: Path(v) for k, v in report["dirs"].items()}
+    first = sorted((dirs["retarget"] / "raw").glob("*.npz"))[0].name
+    clips = [MotionClip.load(dirs["retarget"] / "source" / first), MotionClip.load(dirs["retarget"] / "raw" / first),
+             MotionClip.load(dirs["correct"] / "corrected" / first)]
+    video = render_clips(clips, out / "retarget.mp4", progress=not quiet, width=320, height=240)
+    return {"report": str(out / "run" / "report.md"), "video": str(out / "retarget.mp4"),
+            "video_frames": video.frames, "render_fps": round(video.frames / max(video.seconds, 1e-9), 1),
+            "stages": list(report["stages"])}
+
+
+def run_demo(out: Path, as_json: bool = False, console: Console | None = None, specs_only: bool = False) -> int:
     from xmorph.viz import render_task, save_png
 
     console = console or Console()
@@ -59,6 +81,8 @@ def run_demo(out: Path, as_json: bool = False, console: Console | None = None) -
             task_rows.append({"name": name, "ok": False, "error": str(exc)})
     summary = {"robots": rows, "tasks": task_rows, "ok": all(r["ok"] for r in rows + task_rows),
                "available_robots": available("robots")}
+    if not specs_only:
+        summary["pipeline"] = run_pipeline_demo(out, console, quiet=as_json)
     write_text_atomic(out / "summary.json", json.dumps(summary, indent=2, default=float))
     if as_json:
         print(json.dumps(summary, indent=2, default=float))
@@ -77,5 +101,7 @@ def run_demo(out: Path, as_json: bool = False, console: Console | None = None) -
             table.add_row(r["name"], f"{r.get('source', '?')} → {r.get('target', '?')}", r.get("family", "?"),
                           str(r.get("groups", "?")), "✓" if r["ok"] else f"✗ {r.get('error', '')}")
         console.print(table)
+        if "pipeline" in summary:
+            console.print(f"pipeline report: {summary['pipeline']['report']}; video: {summary['pipeline']['video']}")
         console.print(f"pictures and summary.json in {out}/")
     return 0 if summary["ok"] else 1

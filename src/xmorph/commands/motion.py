@@ -153,8 +153,11 @@ def _import_flags(p, robot_help: str) -> None:
 
 
 def register(sub) -> None:
-    motion = sub.add_parser("motion", help="import, export and inspect robot motion files").add_subparsers(
+    from xmorph.commands.library import add_synth_command
+
+    motion = sub.add_parser("motion", help="import, export, inspect and synthesize robot motion").add_subparsers(
         dest="motion_command", required=True)
+    add_synth_command(motion)
     robot_help = "robot the motion is for, when the file does not say (default g1)"
     p = motion.add_parser("import", help="convert motion files (G1 CSV, GMR/ASAP pickle, mjlab npz) to xmorph clips")
     p.add_argument("files", nargs="+", metavar="FILE")
