@@ -2,6 +2,7 @@
 # Weights: Table 13 (B2-Z1 column); noise: Table 10; randomisation: Table 12 (B2-Z1). See docs/tracking.md.
 name: b2_z1_locomotion
 task: b2_z1_locomotion
+extends: _base.yaml               # library / retarget / correct / causal settings and profiles shared by all recipes
 track:
   robot: b2_z1
   references:
@@ -82,6 +83,11 @@ track:
     kd_scale: [0.85, 1.15]
   ppo: {steps_per_env: 24, iterations: 500, hidden: [512, 256, 128]}
 profiles:
+  demo:
+    track:
+      env: {num_envs: 16}
+      ppo: {hidden: [64, 64], iterations: 2}
+      prior: {iterations: 2}
   quick:
     track:
       env: {num_envs: 128}

@@ -3,13 +3,7 @@
 name: go2_locomotion
 description: G1 human motion → Go2 locomotion, the whole X-Morph pipeline
 task: go2_locomotion
-library:                         # unpaired training motion of both embodiments
-  source_minutes: 10.0           # synthesized G1 motion
-  target_minutes: 10.0           # synthesized Go2 motion
-  source_files: []               # + real G1 clips (CSV/pkl/npz, any importable format)
-retarget: {}                     # paper Table 8 sizes, Table 6 weights for this task (xmorph.retarget.config)
-correct: {}                      # paper Table 9 (xmorph.correct.config)
-causal: {}                       # paper Table 7 (xmorph.causal.config)
+extends: _base.yaml               # library / retarget / correct / causal settings and profiles shared by all recipes
 track:
   robot: go2
   references:
@@ -93,28 +87,12 @@ track:
     hidden: [512, 256, 128]
     save_every: 50
 profiles:
-  demo:                          # the embedded default (`make demo`): every stage, minutes on a 2-core CPU
-    library: {source_minutes: 1.0, target_minutes: 1.0}
-    retarget:
-      model: {ff_dim: 64, dis_hidden: 32, dis_layers: 2}
-      train: {batch_size: 16, window: 32, stride: 16, steps: 60, val_every: 30, ckpt_every: 30, log_every: 10,
-              threads: 1}
-    correct:
-      model: {hidden: 48, num_blocks: 3}
-      train: {epochs: 2, max_frames: 240, threads: 1}
-    causal:
-      train: {steps: 40, batch_size: 32, val_every: 20, ckpt_every: 20, threads: 1}
+  demo:
     track:
       env: {num_envs: 16}
       ppo: {hidden: [64, 64], iterations: 2}
       prior: {iterations: 2}
-  quick:                         # this CPU: ≤ 30 min per training stage
-    retarget:
-      model: {dis_hidden: 64}
-      train: {batch_size: 32, window: 32, stride: 16, steps: 2000, val_every: 250, ckpt_every: 250, log_every: 25}
-    correct:
-      model: {hidden: 96}
-      train: {epochs: 30, max_frames: 240, time_budget_s: 270.0}
+  quick:
     track:
       env: {num_envs: 128}
       ppo: {hidden: [256, 128], iterations: 300, time_limit_s: 1800}

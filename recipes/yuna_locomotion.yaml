@@ -2,6 +2,7 @@
 # Weights: Table 13 (Yuna column); noise: Table 10; randomisation: Table 11. See docs/tracking.md.
 name: yuna_locomotion
 task: yuna_locomotion
+extends: _base.yaml               # library / retarget / correct / causal settings and profiles shared by all recipes
 track:
   robot: yuna
   references:
@@ -70,6 +71,11 @@ track:
     push_ang_vel: {roll: [-0.4, 0.4], pitch: [-0.4, 0.4], yaw: [-0.4, 0.4]}
   ppo: {steps_per_env: 24, iterations: 500, hidden: [512, 256, 128]}
 profiles:
+  demo:
+    track:
+      env: {num_envs: 16}
+      ppo: {hidden: [64, 64], iterations: 2}
+      prior: {iterations: 2}
   quick:
     track:
       env: {num_envs: 128}

@@ -68,3 +68,14 @@ def test_unknown_profile_and_cycle(tmp_path, dummy_stage):
     b = _write(tmp_path, "b", {"extends": "a.yaml"})
     with pytest.raises(SpecError, match="cycle"):
         load_recipe(b)
+
+
+SHIPPED = ["go2_locomotion", "go2_locomanip", "yuna_locomotion", "yuna_locomanip", "b2_z1_locomotion", "b2_z1_locomanip"]
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_recipes_and_profiles(name):
+    for profile in (None, "demo", "quick"):
+        recipe = load_recipe(name, profile)
+        assert recipe.task.name == name and recipe.task.target.name == recipe.config("track").robot
+    assert load_recipe(name, "demo").config("library").source_minutes == 1.0

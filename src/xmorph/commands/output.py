@@ -8,7 +8,7 @@ from rich.console import Console
 from rich.table import Table
 
 console = Console()
-errors = Console(stderr=True)
+errors = Console(stderr=True, soft_wrap=True)  # one unbroken paragraph per error
 
 
 def emit(payload: dict, as_json: bool, table: Table | None = None) -> None:

@@ -5,15 +5,15 @@ from __future__ import annotations
 from pathlib import Path
 
 from xmorph.errors import SpecError, SpecErrors
-from xmorph.spec.yaml_io import read_yaml
 
 
 def expand(paths: list[str]) -> list[Path]:
-    """Files as given, folders searched recursively for ``*.yaml`` (``assets`` folders skipped)."""
+    """Files as given, folders searched recursively for ``*.yaml`` (``assets`` folders and partial recipes
+    named ``_*.yaml``, which only other recipes extend, skipped)."""
     out = []
     for p in map(Path, paths):
         if p.is_dir():
-            out += sorted(f for f in p.rglob("*.yaml") if "assets" not in f.parts)
+            out += sorted(f for f in p.rglob("*.yaml") if "assets" not in f.parts and not f.name.startswith("_"))
         else:
             out.append(p)
     return out
@@ -32,10 +32,10 @@ def check_file(path: Path) -> dict:
         elif result["kind"] == "task":
             load_task(path)
         else:
-            from xmorph.spec.recipe import load_recipe
+            from xmorph.spec.recipe import load_recipe, resolved_mapping
 
             load_recipe(path)
-            for profile in read_yaml(path).get("profiles", {}) or {}:  # every profile must be valid too
+            for profile in resolved_mapping(path).get("profiles", {}) or {}:  # every profile (own or inherited)
                 load_recipe(path, profile)
     except SpecErrors as exc:
         result["errors"] = [str(e) for e in exc.errors]

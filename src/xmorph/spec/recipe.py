@@ -70,7 +70,8 @@ def deep_merge(base: dict, override: dict) -> dict:
     return out
 
 
-def _resolved_mapping(path: Path, seen: tuple[Path, ...] = ()) -> dict:
+def resolved_mapping(path: Path, seen: tuple[Path, ...] = ()) -> dict:
+    """The recipe file's mapping with its ``extends`` chain merged in (profiles not applied)."""
     if path in seen:
         chain = " → ".join(str(p) for p in (*seen, path))
         raise SpecError(str(path), "extends", f"recipes extend each other in a cycle ({chain})", "break the cycle")
@@ -84,14 +85,14 @@ def _resolved_mapping(path: Path, seen: tuple[Path, ...] = ()) -> dict:
     if not isinstance(parent, str):
         raise SpecError(str(path), "extends", f"expected a recipe path or name, got {parent!r}")
     parent_path = find_spec("recipes", parent, str(path), "extends")
-    merged = deep_merge(_resolved_mapping(parent_path, (*seen, path)), {k: v for k, v in data.items() if k != "extends"})
+    merged = deep_merge(resolved_mapping(parent_path, (*seen, path)), {k: v for k, v in data.items() if k != "extends"})
     return merged
 
 
 def load_recipe(name_or_path: str | Path, profile: str | None = None, validate: bool = True) -> Recipe:
     """Load a recipe (``extends`` resolved, ``profile`` applied); ``validate`` builds every stage's config now."""
     path = find_spec("recipes", name_or_path)
-    data = _resolved_mapping(path)
+    data = resolved_mapping(path)
     profiles = data.get("profiles", {}) or {}
     if not isinstance(profiles, dict):
         raise SpecError(str(path), "profiles", f"expected a mapping of profile name → overrides, got {profiles!r}")

@@ -1,0 +1,5 @@
+# go2 loco-manipulation: the go2 locomotion recipe with the loco-manipulation retargeting spec
+# (paper Table 5). The tracker settings are shared; override any section here.
+name: go2_locomanip
+extends: go2_locomotion.yaml
+task: go2_locomanip
