@@ -47,11 +47,13 @@ def test_config_unknown_key_names_file_and_key():
     assert CausalConfig.from_mapping({"train": {"lr": 1}}).train.lr == 1.0
 
 
+@pytest.mark.parametrize("recurrence", ["stream", "window"])
 @pytest.mark.parametrize("size", ["small", "paper"])
-def test_whole_clip_equals_frame_by_frame(size):
+def test_whole_clip_equals_frame_by_frame(size, recurrence):
     torch.manual_seed(0)
-    model = build_student(11, 7, ModelConfig(**SMALL) if size == "small" else ModelConfig()).eval()
-    b, t = (2, 30) if size == "small" else (1, 10)
+    cfg = ModelConfig(**SMALL, recurrence=recurrence) if size == "small" else ModelConfig(recurrence=recurrence)
+    model = build_student(11, 7, cfg).eval()
+    b, t = (2, 30) if size == "small" else (1, 40)
     src = torch.randn(b, t, 11)
     with torch.no_grad():
         seq = model.set_recurrent_mode(True)(TensorDict({"source": src}, [b, t]))
@@ -61,20 +63,97 @@ def test_whole_clip_equals_frame_by_frame(size):
             model(td)
             outs.append(td["target"])
             state = advance(td)
+        # the whole-clip path also continues a stream: the second half from the state after the first
+        half = t // 2
+        first = model.set_recurrent_mode(True)(TensorDict({"source": src[:, :half]}, [b, half]))
+        cont = TensorDict({k: first["next", k][:, -1:].expand(b, t - half, *first["next", k].shape[2:])
+                           for k in model.state_keys}, [b, t - half]).update({"source": src[:, half:]})
+        second = model.set_recurrent_mode(True)(cont)
     torch.testing.assert_close(seq["target"], torch.stack(outs, 1), atol=1e-5, rtol=1e-5)
+    torch.testing.assert_close(torch.cat([first["target"], second["target"]], 1), seq["target"], atol=1e-5, rtol=1e-5)
     torch.testing.assert_close(seq["next", "src_history"][:, -1], state["src_history"])
     torch.testing.assert_close(seq["next", "prev_target"][:, -1], state["prev_target"], atol=1e-5, rtol=1e-5)
+    context = cfg.conv_kernel - 1 if recurrence == "stream" else cfg.history - 1
+    assert state["src_history"].shape == (b, context, 11)
+    if recurrence == "stream":
+        assert state["recurrent_state"].shape == (b, 1, cfg.gru_hidden)
+        torch.testing.assert_close(seq["next", "recurrent_state"][:, -1], state["recurrent_state"], atol=1e-5, rtol=1e-5)
+    else:
+        assert "recurrent_state" not in state.keys()
 
 
-def test_is_init_resets_state():
+def test_stream_step_is_one_conv_column_and_one_gru_step():
+    """The fast runtime step equals the module step; the stream's state does not grow with the history."""
+    from xmorph.causal.model import StreamStep
+
     torch.manual_seed(0)
-    model = build_student(5, 3, ModelConfig(**SMALL)).eval()
+    for history in (8, 48):
+        model = build_student(11, 7, ModelConfig(**{**SMALL, "history": history})).eval()
+        net, fast = model.net, StreamStep(model.net)
+        assert net.context == 2
+        frames, h, prev = torch.randn(3, 3, 11), torch.randn(3, 48), torch.randn(3, 2, 7)
+        with torch.inference_mode():
+            y, h1 = net.step(frames, h, prev)
+            y2, h2 = fast(frames, h, prev)
+            _, h_seq = net.gru(net._conv(frames), h[None])
+        torch.testing.assert_close(y, y2)
+        torch.testing.assert_close(h1, h2)
+        torch.testing.assert_close(h1, h_seq[0], atol=1e-6, rtol=1e-5)
+
+
+def test_training_warm_up_matches_the_stream_warm_start():
+    """At a clip start, the trainer's zero-started GRU over the padded history gives the stream's GRU states."""
+    from xmorph.causal.trainer import Prepared, WindowSampler
+
+    torch.manual_seed(0)
+    net = build_student(5, 3, ModelConfig(**SMALL)).net.eval()
+    clip = torch.randn(12, 5)
+    sampler = WindowSampler(Prepared(["a"], [clip], [torch.randn(12, 3)]), net.history, net.prev_outputs, 12)
+    src, _ = sampler.sample(1, torch.Generator().manual_seed(0))       # the only 12-frame rollout starts at 0
+    with torch.no_grad():
+        train_h = net.encode_sequence(src)[:, -12:]
+        history, h, _ = net.initial_state(clip[:1])
+        frames, stream_h = torch.cat([history, clip[:1, None]], 1), []
+        for t in range(12):
+            frames = torch.cat([frames[:, 1:], clip[None, t:t + 1]], 1) if t else frames
+            h = net.cell(frames, h)
+            stream_h.append(h)
+    torch.testing.assert_close(train_h[0], torch.cat(stream_h), atol=1e-5, rtol=1e-5)
+
+
+def test_config_recurrence_is_checked():
+    assert CausalConfig().model.recurrence == "stream"
+    with pytest.raises(SpecError) as err:
+        CausalConfig.from_mapping({"model": {"recurrence": "bidirectional"}}, "r.yaml", "causal")
+    assert err.value.key == "causal.model.recurrence" and "window" in err.value.fix
+
+
+@pytest.mark.parametrize("recurrence", ["stream", "window"])
+def test_is_init_resets_state(recurrence):
+    torch.manual_seed(0)
+    model = build_student(5, 3, ModelConfig(**SMALL, recurrence=recurrence)).eval()
     x = torch.randn(1, 5)
+    context = 2 if recurrence == "stream" else 7
     with torch.no_grad():
         fresh = model(TensorDict({"source": x}, [1]))["target"]
-        stale = TensorDict({"src_history": torch.randn(1, 7, 5), "prev_target": torch.randn(1, 2, 3),
+        stale = TensorDict({"src_history": torch.randn(1, context, 5), "prev_target": torch.randn(1, 2, 3),
+                            "recurrent_state": torch.randn(1, 1, 48),
                             "source": x, "is_init": torch.ones(1, 1, dtype=torch.bool)}, [1])
         torch.testing.assert_close(model(stale)["target"], fresh)
+        stale["is_init"][:] = False
+        assert not torch.allclose(model(stale)["target"], fresh)
+
+
+def test_first_frame_is_the_same_in_both_readings():
+    """The stream's warm start runs the GRU over the still window: the first output equals the windowed model's."""
+    torch.manual_seed(0)
+    stream = build_student(5, 3, ModelConfig(**SMALL)).eval()
+    window = build_student(5, 3, ModelConfig(**SMALL, recurrence="window")).eval()
+    window.net.load_state_dict(stream.net.state_dict())
+    x = torch.randn(2, 5)
+    with torch.no_grad():
+        torch.testing.assert_close(stream(TensorDict({"source": x}, [2]))["target"],
+                                   window(TensorDict({"source": x}, [2]))["target"], atol=1e-5, rtol=1e-5)
 
 
 def test_losses():
@@ -131,7 +210,11 @@ def test_training_smoke_resume_and_learns(tmp_path):
     assert summary["val"]["joint_mae_deg"] < 0.5 * before
     student, meta, _, _, _ = load_student(tmp_path)
     assert meta["target_joints"] == pairs[0].target.joint_names and not student.training
-    assert np.allclose(meta["limits"], limits)
+    assert np.allclose(meta["limits"], limits) and student.net.stateful
+    state = torch.load(tmp_path / "checkpoint.pt", weights_only=False)   # a checkpoint from before `recurrence`
+    del state["config"]["model"]["recurrence"]
+    torch.save(state, tmp_path / "old.pt")
+    assert not load_student(tmp_path / "old.pt")[0].net.stateful
 
 
 def test_train_causal_command(tmp_path, capsys):

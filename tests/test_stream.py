@@ -66,10 +66,16 @@ def test_malformed_messages_raise(payload):
         decode(payload)
 
 
-def test_runtime_matches_the_module(toy):
-    pairs, student, src, tgt, _ = toy
+@pytest.mark.parametrize("recurrence", ["stream", "window"])
+def test_runtime_matches_the_module(toy, recurrence):
+    pairs, student, src, tgt, meta = toy
+    if recurrence == "window":
+        torch.manual_seed(0)
+        student = build_student(src.mean.numel(), tgt.mean.numel(),
+                                ModelConfig(history=8, conv_channels=16, gru_hidden=32, head_hidden=32,
+                                            recurrence="window")).eval()
     clip = pairs[0].source
-    rt = make(toy)
+    rt = CausalRetargeter(student, src, tgt, meta)
     outs = [rt.step(f) for f in clip_frames(clip)]
     x = src.normalize(causal_source_features(clip)).float()
     with torch.no_grad():

@@ -20,7 +20,7 @@ from xmorph.spec.config import apply_mapping
 class ModelConfig:
     """Network sizes (Table 7)."""
 
-    history: int = 24            # source frames seen per step (k)
+    history: int = 24            # source frames per window (k): the GRU's warm-up in training (see recurrence)
     prev_outputs: int = 2        # previous student predictions fed back (ℓ)
     conv_channels: int = 128
     conv_kernel: int = 3
@@ -28,6 +28,9 @@ class ModelConfig:
     gru_hidden: int = 256
     head_hidden: int = 256       # MLP head on [GRU state | previous outputs]
     target_height: bool = False  # add the root-height channel to the target features (paper: no)
+    # "stream": the GRU state is carried across frames (O(1) per frame; training warms it up over ``history``
+    # frames); "window": the GRU restarts on the last ``history`` frames every frame (O(k), the literal reading)
+    recurrence: str = "stream"
 
 
 @dataclass
@@ -63,6 +66,7 @@ class TrainConfig:
     device: str = "auto"
 
 
+RECURRENCES = ("stream", "window")
 SECTIONS = {"model": ModelConfig, "loss": LossConfig, "train": TrainConfig}
 
 
@@ -103,6 +107,12 @@ class CausalConfig:
         if m.history < m.conv_kernel + 1:
             raise SpecError(file, f"{key}.model.history", f"{m.history} frames is too short for kernel {m.conv_kernel}",
                             f"give history ≥ {m.conv_kernel + 1}")
+        if m.recurrence not in RECURRENCES:
+            raise SpecError(file, f"{key}.model.recurrence", f"unknown recurrence {m.recurrence!r}",
+                            f"valid: {', '.join(RECURRENCES)}")
+        if m.recurrence == "stream" and m.conv_kernel < 2:
+            raise SpecError(file, f"{key}.model.conv_kernel", f"kernel {m.conv_kernel} with recurrence stream",
+                            "give conv_kernel ≥ 2 (or recurrence: window)")
         for name in ("prev_outputs", "conv_channels", "gru_hidden", "head_hidden"):
             if getattr(m, name) < 1:
                 raise SpecError(file, f"{key}.model.{name}", f"{getattr(m, name)} is not positive", "give ≥ 1")

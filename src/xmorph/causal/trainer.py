@@ -1,7 +1,10 @@
 """Training of the causal student on paired clips: autoregressive rollouts with the student's own outputs.
 
 Each sample is ``rollout`` consecutive frames of one clip (clips drawn evenly, so long clips do not
-dominate; the start uniform in the clip). The first step's context is the reference itself; every later
+dominate; the start uniform in the clip) with the k − 1 source frames before it (clip starts padded with
+the first frame, like the runtime's warm start). With the stateful GRU (``recurrence: stream``) this is
+truncated BPTT: the GRU starts from zero k − 1 frames before the rollout, runs over the warm-up and the
+rollout, and gradients flow through both. The first step's context is the reference itself; every later
 step is fed the student's own previous predictions (detached). With probability ``prev_noise_prob`` a
 context frame gets Gaussian noise of std ``prev_noise_std`` (normalised units), so the student learns
 to recover from its own errors instead of drifting at run time. The run directory holds
@@ -86,7 +89,7 @@ def rollout_loss(net: CausalStudentNet, loss: CausalLoss, src: torch.Tensor, tgt
                  prob: float, gen: torch.Generator) -> TensorDict:
     """Named loss terms of one autoregressive rollout (see the module docstring)."""
     p = net.prev_outputs
-    hidden = net.encode_sequence(src)
+    hidden = net.encode_sequence(src)[:, -(tgt.shape[1] - p):]   # stream: the first k − kernel are the GRU warm-up
     prev = _noisy(tgt[:, :p], std, prob, gen)
     preds = []
     for step in range(hidden.shape[1]):
@@ -222,7 +225,10 @@ def load_student(run: str | Path) -> tuple[CausalStudent, dict, FeatureStats, Fe
     path = Path(run)
     path = path / "checkpoint.pt" if path.is_dir() else path
     state = torch.load(path, weights_only=False, map_location="cpu")
-    cfg = CausalConfig.from_dict(state["config"])
+    saved = state["config"]
+    if "recurrence" not in saved.get("model", {}):   # written before stateful streaming: the windowed GRU
+        saved = {**saved, "model": {**saved.get("model", {}), "recurrence": "window"}}
+    cfg = CausalConfig.from_dict(saved)
     src_stats, tgt_stats = (FeatureStats(**state["stats"][k]) for k in ("source", "target"))
     net = CausalStudentNet(src_stats.mean.numel(), tgt_stats.mean.numel(), cfg.model)
     net.load_state_dict(state["model"])

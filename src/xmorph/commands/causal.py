@@ -99,15 +99,17 @@ def cmd_bench_causal(args) -> int:
 
     result = {"latency": bench_latency(args.frames, threads=args.threads, compile=args.compile)}
     if not args.no_e2e:
-        result["end_to_end_unthrottled"] = bench_end_to_end(args.e2e_frames, 0.0, args.encoding)
-        result["end_to_end_30hz"] = bench_end_to_end(0, 30.0, args.encoding, duration_s=args.duration)
+        process = not args.threaded_e2e
+        result["end_to_end_unthrottled"] = bench_end_to_end(args.e2e_frames, 0.0, args.encoding, process=process)
+        result["end_to_end_30hz"] = bench_end_to_end(0, 30.0, args.encoding, duration_s=args.duration, process=process)
     lat = result["latency"]
     table = Table(title=f"causal student step, batch 1, {lat['threads']} thread(s), {lat['model']['parameters']:,} params "
                         f"(goal p50 ≤ 0.3 ms, p99 ≤ 1.0 ms; paper 1.3 ms)")
-    for col in ("method", "p50 ms", "p99 ms", "× eager"):
+    for col in ("method", "p50 ms", "p99 ms", "p99 cpu ms", "× eager"):
         table.add_column(col, justify="right")
     for r in lat["rows"]:
-        table.add_row(r["method"], f"{r['p50_ms']:.3f}", f"{r['p99_ms']:.3f}", f"{r['speedup_p50_vs_eager']:.2f}")
+        table.add_row(r["method"], f"{r['p50_ms']:.3f}", f"{r['p99_ms']:.3f}", f"{r['p99_cpu_ms']:.3f}",
+                      f"{r['speedup_p50_vs_eager']:.2f}")
     emit(result, args.json, table)
     if not args.json:
         for key in ("end_to_end_unthrottled", "end_to_end_30hz"):
@@ -169,5 +171,7 @@ def add_bench_causal(bench_subparsers) -> None:
     p.add_argument("--e2e-frames", type=int, default=5000)
     p.add_argument("--duration", type=float, default=10.0, help="seconds of the 30 Hz replay")
     p.add_argument("--encoding", choices=["binary", "json"], default="binary")
+    p.add_argument("--threaded-e2e", action="store_true",
+                   help="run the bridge as a thread of the benchmark process (default: its own process)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench_causal)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from rich.table import Table
 
-from xmorph.commands.output import console, emit
+from xmorph.commands.output import emit
 from xmorph.errors import XMorphError
 
 

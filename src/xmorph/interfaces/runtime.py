@@ -2,15 +2,17 @@
 
 ``CausalRetargeter.reset()`` forgets the stream; ``step(frame)`` returns the robot reference for the
 frame, or ``None`` when the frame is dropped. The computation is :class:`~xmorph.causal.CausalStudent`'s
-single-step path (same warm start), called on tensors directly to save the TensorDict overhead.
+single-step path (same warm start), called on tensors directly to save the TensorDict overhead; with the
+stateful GRU (``recurrence: stream``) it is :class:`~xmorph.causal.model.StreamStep`: one conv column on
+the newest 3 frames, one GRU cell step, the head — O(1) per frame.
 
 Online features: c_t = [q_t | R_z(ψ_{t−1})ᵀ (p_t − p_{t−1}) / Δt | wrap(ψ_t − ψ_{t−1}) / Δt], zero root
 motion on the first frame — the causal features the student was trained on (:mod:`xmorph.causal.data`).
 Δt is 1/fps while frames arrive on time; after dropped frames it is the timestamp gap.
 
-Warm start / history padding: on the first frame after a reset the 23-frame history is that frame
-repeated (as if the source had stood still) and the 2 previous outputs are the student's own output
-on that still history (iterated from the training mean).
+Warm start / history padding: on the first frame after a reset the source is taken to have stood still
+(the 23-frame history is that frame repeated; in stream mode the GRU is run over it once) and the 2
+previous outputs are the student's own output on that still history (iterated from the training mean).
 
 Root of the output: the joint positions are the prediction (clamped to the robot's joint ranges); the
 root is integrated from the predicted local velocity and yaw rate, starting at the source's first x, y
@@ -33,7 +35,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from xmorph.causal.model import CausalStudent
+from xmorph.causal.model import CausalStudent, StreamStep
 from xmorph.interfaces.schema import Frame
 from xmorph.motion.dataset import FeatureStats
 
@@ -41,7 +43,7 @@ log = logging.getLogger("xmorph.stream")
 
 
 def _yaw_xyzw(q: np.ndarray) -> float:
-    x, y, z, w = q
+    x, y, z, w = np.asarray(q, np.float64).tolist()
     return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
 
@@ -54,14 +56,15 @@ class CausalRetargeter:
                  restart_after_s: float = 1.0):
         self.student = student.eval()
         self.net = student.net
+        self._step = StreamStep(self.net) if self.net.stateful else self.net.step
         self.meta = meta
         self.fps = float(meta["fps"])
         self.num_source = len(meta["source_joints"])
         self.num_target = len(meta["target_joints"])
         self.height = bool(meta.get("target_height", False))
         self.start_height = float(meta.get("start_height", 0.0))
-        self.src_mean, self.src_std = src_stats.mean.float(), src_stats.std.float()
-        self.tgt_mean, self.tgt_std = tgt_stats.mean.double(), tgt_stats.std.double()
+        self.src_mean, self.src_std = src_stats.mean.double().numpy(), src_stats.std.double().numpy()
+        self.tgt_mean, self.tgt_std = tgt_stats.mean.double().numpy(), tgt_stats.std.double().numpy()
         limits = np.asarray(meta.get("limits") or [[-np.inf, np.inf]] * self.num_target, dtype=np.float64)
         self.lo, self.hi = limits[:, 0], limits[:, 1]
         self.restart_after_s = restart_after_s
@@ -77,8 +80,8 @@ class CausalRetargeter:
         return cls(student, src, tgt, meta, **kwargs)
 
     def reset(self) -> None:
-        self.history = self.prev = None
-        self.last = None          # (timestamp, seq, pos [3], yaw)
+        self.frames = self.hidden = self.prev = None   # the student's state (source frames, GRU state, outputs)
+        self.last = None          # (timestamp, seq, (x, y, z), yaw) of the last accepted frame
         self.pos = None           # robot root position and yaw of the next output
         self.yaw = 0.0
 
@@ -86,22 +89,26 @@ class CausalRetargeter:
         self.faults[kind] += 1
         log.warning("stream fault %s: %s", kind, detail)
 
-    def _features(self, frame: Frame) -> torch.Tensor:
-        pos, yaw = np.asarray(frame.root_pos, np.float64), _yaw_xyzw(frame.root_rot)
-        feat = np.zeros(self.num_source + 4)
+    def _features(self, frame: Frame) -> np.ndarray:
+        """The normalised causal features c_t of ``frame`` (float32 [C_s]); updates the last-frame memory."""
+        (px, py, pz), yaw = np.asarray(frame.root_pos, np.float64).tolist(), _yaw_xyzw(frame.root_rot)
+        feat = np.empty(self.num_source + 4)
         feat[:self.num_source] = frame.dof_pos
         if self.last is not None:
-            dt = frame.timestamp - self.last[0]
+            t0, _, (lx, ly, lz), lyaw = self.last
+            dt = frame.timestamp - t0
             lost = round(dt * self.fps) - 1
             if lost >= 1:
                 self._fault("dropped", f"{lost} frame(s) missing before seq {frame.seq}")
             else:
                 dt = 1.0 / self.fps
-            d = (pos - self.last[2]) / dt
-            c, s = math.cos(self.last[3]), math.sin(self.last[3])
-            feat[self.num_source:] = [c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2], _wrap(yaw - self.last[3]) / dt]
-        self.last = (frame.timestamp, frame.seq, pos, yaw)
-        return self.src_std.new_tensor(feat)
+            dx, dy, dz = (px - lx) / dt, (py - ly) / dt, (pz - lz) / dt
+            c, s = math.cos(lyaw), math.sin(lyaw)
+            feat[self.num_source:] = (c * dx + s * dy, -s * dx + c * dy, dz, _wrap(yaw - lyaw) / dt)
+        else:
+            feat[self.num_source:] = 0.0
+        self.last = (frame.timestamp, frame.seq, (px, py, pz), yaw)
+        return ((feat - self.src_mean) / self.src_std).astype(np.float32)
 
     def _accept(self, frame: Frame) -> bool:
         if frame.dof_pos.shape != (self.num_source,):
@@ -130,30 +137,33 @@ class CausalRetargeter:
         if not self._accept(frame):
             return None
         first = self.last is None
-        x = ((self._features(frame) - self.src_mean) / self.src_std).unsqueeze(0)
+        x = torch.from_numpy(self._features(frame)).unsqueeze(0)
         if first:
-            self.history, self.prev = self.student.initial_state(x)
-            self.pos = np.array([frame.root_pos[0], frame.root_pos[1], self.start_height])
+            history, self.hidden, self.prev = self.net.initial_state(x)
+            self.frames = torch.cat([history, x.unsqueeze(1)], dim=1)
+            self.pos = (float(frame.root_pos[0]), float(frame.root_pos[1]), self.start_height)
             self.yaw = _yaw_xyzw(frame.root_rot)
-        frames = torch.cat([self.history, x.unsqueeze(1)], dim=1)
-        y = self.net.decode(self.net.encode(frames), self.prev)
-        out = (y[0].double() * self.tgt_std + self.tgt_mean).numpy()
-        if not np.isfinite(out).all():
+        else:
+            self.frames = torch.cat([self.frames.narrow(1, 1, self.net.context), x.unsqueeze(1)], dim=1)
+        y, hidden = self._step(self.frames, self.hidden, self.prev)
+        out = y.numpy()[0] * self.tgt_std + self.tgt_mean          # float64
+        if not math.isfinite(out.sum()):          # a NaN or an infinity anywhere makes the sum non-finite
             self._fault("nonfinite_output", f"seq {frame.seq}: state reset, nothing published")
             self.reset()
             return None
-        self.history, self.prev = frames[:, 1:], torch.cat([self.prev[:, 1:], y.unsqueeze(1)], dim=1)
+        self.hidden, self.prev = hidden, torch.cat([self.prev.narrow(1, 1, self.net.prev_outputs - 1), y.unsqueeze(1)], dim=1)
         n = self.num_target
-        q = np.clip(out[:n], self.lo, self.hi)
-        v, w = out[n:n + 3], out[n + 3]
-        pos, yaw = self.pos.copy(), self.yaw
+        q = np.minimum(np.maximum(out[:n], self.lo), self.hi)
+        vx, vy, vz, w = out[n:n + 4].tolist()
+        x0, y0, z0 = self.pos
+        yaw = self.yaw
         if self.height:
-            pos[2] = out[n + 4]
-        ref = Frame("robot_ref", frame.seq, frame.timestamp, pos,
+            z0 = float(out[n + 4])
+        ref = Frame("robot_ref", frame.seq, frame.timestamp, np.array([x0, y0, z0]),
                     np.array([0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]), q)
         dt = 1.0 / self.fps
         c, s = math.cos(yaw), math.sin(yaw)
-        self.pos = pos + np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]]) * dt
+        self.pos = (x0 + (c * vx - s * vy) * dt, y0 + (s * vx + c * vy) * dt, z0 + vz * dt)
         self.yaw = _wrap(yaw + w * dt)
         self.frames_out += 1
         return ref

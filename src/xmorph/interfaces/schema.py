@@ -114,7 +114,15 @@ def decode(data: bytes, num_dof: int | None = None) -> Frame:
         body = np.frombuffer(data, "<f4", offset=HEADER.size).astype(np.float64)
         if num_dof is not None and n != num_dof:
             raise MessageError(f"dof_pos has {n} values, expected {num_dof}")
-        frame = Frame(KIND_NAMES[kind], seq, ts, body[:3], body[3:7], body[7:])
+        # float32 values summed in float64 cannot overflow: the sum is finite iff every value is
+        if not (math.isfinite(ts) and math.isfinite(body.sum())):
+            raise MessageError("non-finite value (NaN/Inf)")
+        rot = body[3:7]
+        norm = math.sqrt(float(rot @ rot))
+        if norm < 1e-6:
+            raise MessageError("root_rot is a zero quaternion")
+        rot /= norm
+        return Frame(KIND_NAMES[kind], seq, ts, body[:3], rot, body[7:])
     else:
         raise MessageError(f"unknown encoding (first bytes {data[:4]!r})")
     if not frame.is_finite():

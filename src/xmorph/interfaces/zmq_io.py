@@ -60,7 +60,8 @@ class Publisher:
         self.send_raw(encode(frame, self.encoding))
 
     def send_raw(self, payload: bytes) -> None:
-        self.sock.send_multipart([self.topic, payload], copy=False)
+        # small messages: copying is cheaper than zero-copy's bookkeeping (pyzmq's own advice below ~64 kB)
+        self.sock.send_multipart([self.topic, payload])
 
     def close(self) -> None:
         self.sock.close()
@@ -77,9 +78,12 @@ class Subscriber:
         self.sock.connect(endpoint)
 
     def recv(self, timeout_s: float) -> bytes | None:
-        if not self.sock.poll(max(0, int(timeout_s * 1000)), zmq.POLLIN):
-            return None
-        parts = self.sock.recv_multipart()
+        try:                                    # a queued message needs no poll (one system call less)
+            parts = self.sock.recv_multipart(zmq.NOBLOCK)
+        except zmq.Again:
+            if not self.sock.poll(max(0, int(timeout_s * 1000)), zmq.POLLIN):
+                return None
+            parts = self.sock.recv_multipart()
         return parts[-1] if len(parts) == 2 else b""
 
     def close(self) -> None:
@@ -167,7 +171,8 @@ def run_bridge(retargeter, source: str, output: str, encoding: str = "binary", *
             last = time.perf_counter()
             begun = begun or last
             stats.received += 1
-            pub.poll_subscriptions(0)
+            if stats.received % 64 == 1:        # drain (un)subscription notices now and then, not per frame
+                pub.poll_subscriptions(0)
             try:
                 frame = decode(payload, retargeter.num_source)
             except MessageError as exc:
