@@ -121,6 +121,9 @@ def test_retarget_loss_terms(loss_module):
     d.backward()
     assert any(p.grad is not None for p in loss_module.net.discriminators.parameters())
     assert all(p.grad is None for p in L.generator_parameters(loss_module.net))  # fakes are detached
+    with torch.no_grad():  # the FK inputs kept from the generator pass = recomputing them
+        again = loss_module.discriminator_loss(td, out.exclude("disc_in"))["loss_disc"]
+    assert torch.allclose(d.detach(), again, atol=1e-5)
 
 
 def test_feet_reference_height(loss_module):

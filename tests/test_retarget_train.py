@@ -130,3 +130,39 @@ def test_ddp_gloo_two_processes(tmp_path, run):
     ddp, single = _weights(tmp_path / "ddp" / "last.pt"), _weights(run[0] / "last.pt")
     assert set(ddp) == set(single)
     assert all(torch.isfinite(v).all() for k, v in ddp.items() if v.is_floating_point() and not k.endswith(".mask"))
+
+
+def test_shared_yaw_normalisation(task, run):
+    """Both robots' yaw-rate channel: mean 0 and one std (the larger of the two), so turning transfers 1:1."""
+    from xmorph.motion.dataset import FeatureStats
+    from xmorph.retarget.train import share_yaw_normalisation
+
+    ns, nt = task.source.num_joints, task.target.num_joints
+    stats = {"source": FeatureStats(torch.ones(ns + 4), torch.full((ns + 4,), 2.0), []),
+             "target": FeatureStats(torch.ones(nt + 4), torch.full((nt + 4,), 0.5), [])}
+    share_yaw_normalisation(stats, {"source": ns, "target": nt}, scale=0.5)
+    assert stats["target"].std[nt + 3] == 1.0 and stats["source"].std[ns + 3] == 2.0  # 0.5 × 2 = 1 > 0.5
+    assert stats["source"].mean[ns + 3] == 0.0 and stats["target"].mean[nt + 3] == 0.0
+    assert stats["source"].std[ns] == 2.0 and stats["target"].mean[0] == 1.0  # other channels untouched
+    net, _ = load_checkpoint(run[0])  # the trained checkpoint carries the shared statistics
+    assert float(net.std_source[ns + 3]) == pytest.approx(float(net.std_target[nt + 3]))
+    assert float(net.mean_source[ns + 3]) == 0.0 == float(net.mean_target[nt + 3])
+
+
+def test_inference_height_does_not_drift(task, run):
+    """Over a long clip the integrated root height stays near the nominal height (leaky integration)."""
+    clip = synthetic_clip(task.source, frames=1800, speed=0.6, name="long")
+    nominal = task.target.nominal_base_height
+    res = retarget_clip(run[0], clip)
+    assert float((res.root_pos[:, 2] - nominal).abs().max()) < 0.1
+    plain = retarget_clip(run[0], clip, height_leak_s=0.0)
+    assert torch.allclose(plain.root_pos[:, :2], res.root_pos[:, :2]) and torch.equal(plain.joint_pos, res.joint_pos)
+
+
+def test_quick_profile_scales_physics_weights():
+    from xmorph.retarget.config import build_config
+
+    quick, full = build_config({}, task="b2_z1_locomanip", profile="quick"), build_config({}, task="b2_z1_locomanip")
+    assert (quick.loss.grounding, quick.loss.skating) == (10 * full.loss.grounding, 5 * full.loss.skating)
+    assert quick.loss.joint_limits == pytest.approx(100 * full.loss.joint_limits)
+    assert build_config({"loss": {"grounding": 3.0}}, task="go2_locomotion", profile="quick").loss.grounding == 3.0

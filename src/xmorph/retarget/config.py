@@ -92,6 +92,7 @@ class TrainConfig:
     disc_every: int = 1           # discriminator updates once every this many generator steps
     grad_clip: float = 0.0        # 0 = off
     seed: int = 0
+    yaw_norm: str = "shared"      # shared: yaw-rate channel mean 0, one std for both robots; per_robot: own stats
     threads: int = 0              # torch intra-op threads; 0 = torch's default
     device: str = "auto"
     wandb: str = "off"            # off | offline | online
@@ -113,12 +114,20 @@ class RetargetConfig:
 
 
 # Profiles overlay the train/model sections. "quick" was sized by profiling on the 2-core CPU
-# (docs/retargeter.md): batch 32 × 32 frames is ≈ 0.4 CPU-s per generator+discriminator step.
+# (docs/retargeter.md): batch 32 × 32 frames is ≈ 0.5–0.6 s wall per step (1 thread, shared machine).
 PROFILES: dict[str, dict[str, dict[str, Any]]] = {
     "full": {},
-    "quick": {"train": dict(batch_size=32, window=32, stride=16, steps=2000, val_every=250, ckpt_every=250,
-                            log_every=25),
+    "quick": {"train": dict(batch_size=32, window=32, stride=16, steps=1200, lr_g=3e-4, lr_d=3e-4, val_every=250,
+                            ckpt_every=250, log_every=25),
               "model": dict(dis_hidden=64)},
+}
+
+# Profiles also scale the task's loss weights (applied before any recipe value, which still wins). With 1000
+# steps the physics terms, tiny next to the cycle and velocity terms, do not get the legs stepping: the Go2
+# floats its feet ~4 cm and slides (foot slip ≈ 1.2 m/s at 500 steps of the paper's weights).
+PROFILE_LOSS_GAINS: dict[str, dict[str, float]] = {
+    "full": {},
+    "quick": {"grounding": 10.0, "skating": 5.0, "joint_limits": 100.0},
 }
 
 SECTIONS = {"model": ModelConfig, "loss": LossConfig, "train": TrainConfig}
@@ -128,7 +137,8 @@ def build_config(data: dict[str, Any] | None = None, *, task: str = "", profile:
                  file: str = "<recipe>", overrides: dict[str, Any] | None = None) -> RetargetConfig:
     """A :class:`RetargetConfig` from a recipe's ``retarget:`` mapping.
 
-    Precedence (lowest first): dataclass defaults, the task's Table-6 loss weights, the profile,
+    Precedence (lowest first): dataclass defaults, the task's Table-6 loss weights (times the profile's
+    :data:`PROFILE_LOSS_GAINS`), the profile,
     the mapping's ``model``/``loss``/``train`` sections, the mapping's ``profiles.<profile>`` section,
     then ``overrides`` ({"train.steps": 10, ...}). Unknown keys raise :class:`SpecError`.
     """
@@ -141,6 +151,8 @@ def build_config(data: dict[str, Any] | None = None, *, task: str = "", profile:
                         f"valid: {', '.join(sorted(set(PROFILES) | set(data.get('profiles') or {})))}")
     cfg = RetargetConfig()
     cfg.loss = apply_mapping(cfg.loss, TASK_LOSS_DEFAULTS.get(task, {}), file, "retarget.loss")
+    for name, gain in PROFILE_LOSS_GAINS.get(profile, {}).items():
+        setattr(cfg.loss, name, getattr(cfg.loss, name) * gain)
     layers = [PROFILES.get(profile, {}), {k: data[k] for k in SECTIONS if k in data},
               ((data.get("profiles") or {}).get(profile) or {})]
     for layer in layers:

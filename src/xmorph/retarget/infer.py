@@ -3,7 +3,11 @@
 The network is fully convolutional in time, so a clip is processed in one pass: it is padded (edge
 replicated) to a multiple of 2**conv_layers frames, retargeted, and cropped. The root trajectory is
 integrated from the predicted local velocity and yaw rate, starting at the source clip's start position
-and heading with the target's nominal base height. Predicted joints are clamped into the target's joint
+and heading with the target's nominal base height. The feature layout has no height channel, so the root
+height is the integral of the predicted v_z: over a clip of minutes a small bias of v_z drifts the robot
+metres up or down (trained windows are ~1 s long and start at the nominal height). The height is therefore
+integrated with a leak towards the nominal base height, dz/dt = v_z − (z − z_nom)/τ, τ = ``height_leak_s``
+(default 1 s, the order of the training windows; 0 = plain integration). Predicted joints are clamped into the target's joint
 limits (the joint-limit loss keeps them inside 85 % of the range; the count of clamped values is kept in
 ``meta['clamped']``).
 """
@@ -45,8 +49,9 @@ def _pad(x: torch.Tensor, multiple: int) -> torch.Tensor:
 @torch.no_grad()
 def retarget_clips(model: RetargetNet | str | Path, clips: list[MotionClip], *, src: str = "source",
                    dst: str = "target", batch_size: int = 16, device: str | torch.device | None = None,
-                   fps: float | None = None) -> list[MotionClip]:
-    """Retarget ``clips`` (robot of side ``src``) to side ``dst``; clips are batched by padding to a common length."""
+                   fps: float | None = None, height_leak_s: float = 1.0) -> list[MotionClip]:
+    """Retarget ``clips`` (robot of side ``src``) to side ``dst``; clips are batched by padding to a common length.
+    ``height_leak_s``: time constant (s) of the root height's leak towards the nominal base height (module doc)."""
     if isinstance(model, (str, Path)):
         model, meta = load_checkpoint(model, device or "cpu")
         fps = fps or meta["fps"]
@@ -79,9 +84,24 @@ def retarget_clips(model: RetargetNet | str | Path, clips: list[MotionClip], *, 
             clip = features_to_clip(out, robot=dst_robot.name, joint_names=dst_robot.joint_names, fps=c.fps,
                                     start_pos=start_pos, start_yaw=float(heading_yaw(c.root_quat[0].double())),
                                     name=c.name)
+            if height_leak_s > 0:
+                clip = _leaky_height(clip, out[:, n + 2], dst_robot.nominal_base_height, height_leak_s)
             clip.meta.update({"retargeted_from": src_robot.name, "task": net.task.name, "clamped": clamped})
             results.append(clip)
     return results
+
+
+def _leaky_height(clip: MotionClip, v_z: torch.Tensor, z_nom: float, tau: float) -> MotionClip:
+    """``clip`` with its root height re-integrated as z_{t+1} = z_t + (v_z,t − (z_t − z_nom)/τ)/fps, z_0 = z_nom."""
+    dt, a = 1.0 / clip.fps, min(1.0 / (clip.fps * tau), 1.0)
+    e, dev = 0.0, [0.0]  # deviation from z_nom; a first-order recursion on Python floats (fast enough)
+    for v in v_z.double().tolist()[:-1]:
+        e = e + v * dt - a * e
+        dev.append(e)
+    pos = clip.root_pos.double().clone()
+    pos[:, 2] = z_nom + torch.tensor(dev, dtype=torch.float64)
+    return MotionClip.from_arrays(clip.joint_pos, pos, clip.root_quat, robot=clip.robot, joint_names=clip.joint_names,
+                                  fps=clip.fps, name=clip.name)
 
 
 def retarget_clip(model: RetargetNet | str | Path, clip: MotionClip, **kwargs) -> MotionClip:

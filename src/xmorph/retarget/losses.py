@@ -200,6 +200,15 @@ class RetargetLoss(LossModule):
         td = TensorDict(out, batch_size=[])
         td["fake"] = TensorDict({a: passes[b]["fake"].detach() for a, b in (("target", "source"), ("source", "target"))},
                                 batch_size=[])
+        # the discriminator inputs (FK body positions, root motion) of this pass, detached: the discriminator
+        # step reuses them instead of running FK again
+        disc = {}
+        for side in ("source", "target"):
+            nb, n = len(net.body_names[side]), net.robot(side).num_joints
+            for kind, key in (("real", "x"), ("fake", "fake")):
+                disc[f"{kind}_pos_{side}"] = pos[side][key][..., :nb, :].detach()
+                disc[f"{kind}_root_{side}"] = raw[side][key][..., n: n + 4].detach()
+        td["disc_in"] = TensorDict(disc, batch_size=[])
         return td
 
     def _physics(self, raw_src, local_src, raw_dst, local_dst) -> dict[str, torch.Tensor]:
@@ -228,13 +237,19 @@ class RetargetLoss(LossModule):
         return terms
 
     def discriminator_loss(self, tensordict: TensorDict, losses: TensorDict) -> TensorDict:
-        """``loss_disc``: LSGAN on real features of each side vs. the detached fakes in ``losses``."""
+        """``loss_disc``: LSGAN on real features of each side vs. the detached fakes in ``losses`` (their FK inputs
+        ``losses["disc_in"]`` from :meth:`forward` when present, else recomputed from the features)."""
         total = torch.zeros(())
         for side in ("source", "target"):
             disc = self.net.discriminators[side]
-            with torch.no_grad():
-                real_in = self.net.disc_inputs(side, tensordict[side, "features"])
-                fake_in = self.net.disc_inputs(side, losses["fake", side])
+            if "disc_in" in losses.keys():
+                d = losses["disc_in"]
+                real_in = d[f"real_pos_{side}"], d[f"real_root_{side}"]
+                fake_in = d[f"fake_pos_{side}"], d[f"fake_root_{side}"]
+            else:
+                with torch.no_grad():
+                    real_in = self.net.disc_inputs(side, tensordict[side, "features"])
+                    fake_in = self.net.disc_inputs(side, losses["fake", side])
             total = total + lsgan_discriminator_loss(disc(*real_in), disc(*fake_in))
         return TensorDict({"loss_disc": self.cfg.adv * total}, batch_size=[])
 

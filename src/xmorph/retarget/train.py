@@ -41,8 +41,8 @@ def pick_device(name: str) -> torch.device:
     return torch.device(name)
 
 
-def _prepare(clips: list[MotionClip], robot, cfg: RetargetConfig, seed: int, stats: FeatureStats | None = None):
-    layout = FeatureLayout(robot.num_joints)
+def _split(clips: list[MotionClip], robot, cfg: RetargetConfig, seed: int):
+    """(train clips, validation clips) of one robot, split by clip name; clips shorter than a window are dropped."""
     for c in clips:
         c.check_robot(robot)
     long_enough = [c for c in clips if c.num_frames >= cfg.train.window]
@@ -53,8 +53,33 @@ def _prepare(clips: list[MotionClip], robot, cfg: RetargetConfig, seed: int, sta
     train_names, val_names = split_by_clip(names, cfg.train.val_fraction, seed)
     train = [c for c, n in zip(long_enough, names) if n in train_names]
     val = [c for c, n in zip(long_enough, names) if n in val_names] or train[:1]
-    if stats is None:
-        stats = FeatureStats.fit([clip_to_features(c, layout) for c in train], layout.channel_names(robot.joint_names))
+    return train, val
+
+
+def fit_stats(clips: list[MotionClip], robot) -> FeatureStats:
+    layout = FeatureLayout(robot.num_joints)
+    return FeatureStats.fit([clip_to_features(c, layout) for c in clips], layout.channel_names(robot.joint_names))
+
+
+def share_yaw_normalisation(stats: dict[str, FeatureStats], num_joints: dict[str, int], scale: float = 1.0) -> None:
+    """Normalise the yaw-rate channel of both robots alike (in place): mean 0 and one std,
+    std_target = max(std_target, scale·std_source), std_source = std_target / scale.
+
+    The yaw loss asks the target to turn ``scale`` times as fast as the source. With per-robot statistics a
+    source that turns much faster than the target's own clips (LAFAN1 G1: std 1.7 rad/s; synthesized Go2:
+    0.3 rad/s) needs decoder outputs ~6 normalised units wide, far outside what the target's data trains
+    and slow to reach at lr 1e-4. A mean of 0 keeps "no output" = "no turning" for both robots."""
+    i = {s: num_joints[s] + 3 for s in stats}
+    std_t = max(float(stats["target"].std[i["target"]]), scale * float(stats["source"].std[i["source"]]))
+    for side, std in (("target", std_t), ("source", std_t / max(scale, 1e-6))):
+        stats[side].mean = stats[side].mean.clone()
+        stats[side].std = stats[side].std.clone()
+        stats[side].mean[i[side]] = 0.0
+        stats[side].std[i[side]] = std
+
+
+def _prepare(train: list[MotionClip], val: list[MotionClip], robot, cfg: RetargetConfig, stats: FeatureStats):
+    layout = FeatureLayout(robot.num_joints)
     w_train = window_set(train, layout, cfg.train.window, cfg.train.stride, stats)["features"][:, :, :].contiguous()
     w_val = window_set(val, layout, cfg.train.window, cfg.train.stride, stats)["features"][:VAL_WINDOWS].contiguous()
     return w_train.float(), w_val.float(), stats
@@ -147,10 +172,17 @@ def train(task: TaskSpec | str, cfg: RetargetConfig, source_clips: list[MotionCl
         steps = cfg.train.steps
         cfg = config_from_dict(ckpt["config"])
         cfg.train.steps = steps
-    stats_in = {s: FeatureStats(**ckpt["stats"][s]) for s in ("source", "target")} if ckpt else {}
-    data = {}
-    for side, clips, robot in (("source", source_clips, task.source), ("target", target_clips, task.target)):
-        data[side] = _prepare(clips, robot, cfg, seed, stats_in.get(side))
+    robots = {"source": task.source, "target": task.target}
+    splits = {"source": _split(source_clips, task.source, cfg, seed), "target": _split(target_clips, task.target, cfg, seed)}
+    if ckpt:
+        stats_in = {s: FeatureStats(**ckpt["stats"][s]) for s in robots}
+    else:
+        stats_in = {s: fit_stats(splits[s][0], robots[s]) for s in robots}
+        if cfg.train.yaw_norm == "shared":
+            share_yaw_normalisation(stats_in, {s: robots[s].num_joints for s in robots}, cfg.loss.yaw_rate_scale)
+        elif cfg.train.yaw_norm != "per_robot":
+            raise XMorphError(f"train.yaw_norm={cfg.train.yaw_norm!r}: use 'shared' or 'per_robot'")
+    data = {s: _prepare(*splits[s], robots[s], cfg, stats_in[s]) for s in robots}
     train_w = {s: data[s][0].to(device) for s in data}
     val_w = {s: data[s][1].to(device) for s in data}
     stats = {s: data[s][2] for s in data}
