@@ -20,13 +20,10 @@ profiles:
       train: {epochs: 2, max_frames: 240, threads: 1}
     causal:
       train: {steps: 40, batch_size: 32, val_every: 20, ckpt_every: 20, threads: 1}
-  quick:                         # this CPU: ≤ 15 min per training stage
-    retarget:
-      model: {dis_hidden: 64}
-      train: {batch_size: 32, window: 32, stride: 16, steps: 2000, val_every: 250, ckpt_every: 250, log_every: 25,
-              threads: 1}
+  quick:                         # this CPU: ≤ 15 min per training stage; the stages' own "quick" presets
+    retarget:                    # (xmorph.retarget.config / xmorph.correct.config PROFILES) apply underneath
+      train: {threads: 1}
     correct:
-      model: {hidden: 96}
-      train: {epochs: 30, max_frames: 240, time_budget_s: 270.0, threads: 1}
+      train: {threads: 1}
     causal:
       train: {steps: 1500, threads: 1}

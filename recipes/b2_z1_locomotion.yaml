@@ -82,12 +82,15 @@ track:
     kp_scale: [0.85, 1.15]
     kd_scale: [0.85, 1.15]
   ppo: {steps_per_env: 24, iterations: 500, hidden: [512, 256, 128]}
+  student: {history: 5}          # App. D: B2-Z1's student sees a flattened history of five observations
 profiles:
   demo:
     track:
       env: {num_envs: 16}
       ppo: {hidden: [64, 64], iterations: 2}
       prior: {iterations: 2}
+      references: {minutes: 0.5}
+      student: {hidden: [64, 64], iterations: 2}
   quick:
     track:
       env: {num_envs: 128}

@@ -7,11 +7,13 @@ extends: _base.yaml               # library / retarget / correct / causal settin
 track:
   robot: go2
   references:
-    source: synthetic            # synthetic | a folder of .npz clips (corrected references)
-    kinds: [walk, trot, turn]
-    clips_per_kind: 3
-    clip_s: 12.0
-    held_out: 0.2
+    source: synth                # synth (xmorph.motion.synth: clean, zero stance slip) | synthetic (sinusoid test
+                                 # gaits: kinds, clips_per_kind) | a folder of .npz clips (corrected references)
+    behaviours: [trot, walk, turn_in_place, side_step, start_stop, stand]
+    minutes: 5.0                 # synth: total reference time, clip_s per clip, behaviours round-robin
+    clip_s: 10.0
+    speed: [0.2, 0.7]            # synth: gait speeds as a fraction of each gait's limit
+    held_out: 0.2                # per behaviour
   env:
     num_envs: 256
     episode_s: 10.0
@@ -86,14 +88,20 @@ track:
     lr: 1.0e-3
     hidden: [512, 256, 128]
     save_every: 50
+  student:                       # deployable student (DAgger distillation): xmorph train tracker --stage student
+    history: 1                   # current observation only (Yuna/Go2); B2-Z1: 5
+    beta_iterations: 50
 profiles:
   demo:
     track:
       env: {num_envs: 16}
       ppo: {hidden: [64, 64], iterations: 2}
       prior: {iterations: 2}
+      references: {minutes: 0.5}
+      student: {hidden: [64, 64], iterations: 2}
   quick:
-    track:
-      env: {num_envs: 128}
-      ppo: {hidden: [256, 128], iterations: 300, time_limit_s: 1800}
-      prior: {iterations: 150}
+    track:                       # 1.8–3.3 s / iteration at 256 worlds on 2 shared cores; stops at 22 min
+      env: {num_envs: 256}
+      ppo: {hidden: [256, 128], iterations: 700, time_limit_s: 1320, threads: 1}
+      prior: {iterations: 180}   # λ 1 → 0 over the first ~40 % (≈ 3 s/it when the CPU is shared), then λ = 0
+      student: {hidden: [256, 128], iterations: 200, time_limit_s: 1200}

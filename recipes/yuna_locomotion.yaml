@@ -6,11 +6,13 @@ extends: _base.yaml               # library / retarget / correct / causal settin
 track:
   robot: yuna
   references:
-    source: synthetic
-    kinds: [walk, trot, turn]
-    clips_per_kind: 3
-    clip_s: 12.0
-    held_out: 0.2
+    source: synth                # synth (xmorph.motion.synth: clean, zero stance slip) | synthetic (sinusoid test
+                                 # gaits: kinds, clips_per_kind) | a folder of .npz clips (corrected references)
+    behaviours: [tripod, trot, walk, turn_in_place, side_step, start_stop, stand]
+    minutes: 5.0                 # synth: total reference time, clip_s per clip, behaviours round-robin
+    clip_s: 10.0
+    speed: [0.2, 0.7]            # synth: gait speeds as a fraction of each gait's limit
+    held_out: 0.2                # per behaviour
   env:
     num_envs: 256
     episode_s: 10.0
@@ -76,8 +78,10 @@ profiles:
       env: {num_envs: 16}
       ppo: {hidden: [64, 64], iterations: 2}
       prior: {iterations: 2}
-  quick:
+      references: {minutes: 0.5}
+      student: {hidden: [64, 64], iterations: 2}
+  quick:                         # this CPU (2 shared cores): one torch thread, stops at 22 min
     track:
-      env: {num_envs: 128}
-      ppo: {hidden: [256, 128], iterations: 300, time_limit_s: 1800}
-      prior: {iterations: 150}
+      env: {num_envs: 256}
+      ppo: {hidden: [256, 128], iterations: 700, time_limit_s: 1320, threads: 1, init_std: 0.3}   # std 1 × 0.5 rad
+      prior: {iterations: 180}   # at Kp 300 made joint_acc ≈ −0.7/step ≫ imitation: the policy learned to fall

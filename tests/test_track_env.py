@@ -13,7 +13,8 @@ from xmorph.track.config import load_track_config, prior_scale, track_config
 from xmorph.track.reference import AdaptiveSampler, ReferenceLibrary, synthetic_clip
 
 RECIPE = "recipes/go2_locomotion.yaml"
-SMALL = {"env": {"num_envs": 4, "threads": 1}, "references": {"clips_per_kind": 1, "clip_s": 4.0, "held_out": 0.0}}
+REFS = {"source": "synthetic", "clips_per_kind": 1, "held_out": 0.0}
+SMALL = {"env": {"num_envs": 4, "threads": 1}, "references": {**REFS, "clip_s": 4.0}}
 
 
 @pytest.fixture(scope="module")
@@ -183,3 +184,25 @@ def test_domain_randomisation_is_per_world(cfg):
     td = e.rollout(5, break_when_any_done=False)
     assert torch.isfinite(td["next", "reward"]).all()
     assert np.abs(e._xfrc[:, e.root_body_id, :3]).max() > 0
+
+
+def test_synth_references_split_by_behaviour_and_drive_the_env():
+    from xmorph.errors import XMorphError
+    from xmorph.spec import load_robot
+    from xmorph.track.config import ReferenceCfg
+    from xmorph.track.env import TrackingEnv
+    from xmorph.track.reference import load_references
+
+    spec = load_robot("go2")
+    rc = ReferenceCfg(source="synth", behaviours=["trot", "turn_in_place"], minutes=0.4, clip_s=3.0, held_out=0.25)
+    train, held = load_references(rc, spec, 50.0)
+    assert len(train) + len(held) == 8 and len(held) == 2
+    assert {c.meta["behaviour"] for c in held} == {"trot", "turn_in_place"}        # held out per behaviour
+    assert all(c.meta["label"] for c in train + held)
+    with pytest.raises(XMorphError, match="unknown behaviour 'trott'"):
+        load_references(ReferenceCfg(source="synth", behaviours=["trott"], minutes=0.1), spec, 50.0)
+    over = {**SMALL, "references": {"source": "synth", "behaviours": ["trot", "stand"], "minutes": 0.2, "clip_s": 3.0,
+                                    "held_out": 0.0}}
+    e = TrackingEnv(load_track_config(RECIPE, overrides=over), seed=0)
+    td = e.rollout(5, break_when_any_done=False)
+    assert torch.isfinite(td["next", "reward"]).all() and e.library.num_clips == 4

@@ -6,7 +6,8 @@ import pytest
 
 from xmorph.track.config import load_track_config
 
-TINY = {"env": {"num_envs": 8, "threads": 1}, "references": {"clips_per_kind": 1, "clip_s": 3.0, "held_out": 0.0},
+REFS = {"source": "synthetic", "clips_per_kind": 1, "held_out": 0.0}
+TINY = {"env": {"num_envs": 8, "threads": 1}, "references": {**REFS, "clip_s": 3.0},
         "ppo": {"steps_per_env": 6, "hidden": [32, 32], "epochs": 1, "minibatches": 2, "save_every": 1}}
 
 

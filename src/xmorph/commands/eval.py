@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import importlib
 
-EVALUATIONS = [("correct", "add_eval_references")]
+EVALUATIONS = [("correct", "add_eval_references"), ("track", "add_eval_tracker")]
 
 
 def register(sub) -> None:

@@ -1,6 +1,7 @@
-"""``xmorph train tracker --stage teacher --recipe R`` and ``xmorph bench env``.
+"""``xmorph train tracker --stage teacher|student --recipe R``, ``xmorph eval tracker`` and ``xmorph bench env``.
 
-:func:`add_train_tracker` and :func:`add_bench_env` are called by the ``train`` and ``bench`` groups.
+:func:`add_train_tracker`, :func:`add_eval_tracker` and :func:`add_bench_env` are called by the ``train``,
+``eval`` and ``bench`` groups.
 """
 
 from __future__ import annotations
@@ -33,16 +34,19 @@ def cmd_bench_env(args) -> int:
 def cmd_train_tracker(args) -> int:
     from xmorph.track.config import load_track_config
 
-    if args.stage != "teacher":
-        raise XMorphError(f"--stage {args.stage}: only 'teacher' is implemented so far (student distillation is next)")
+    student = args.stage == "student"
+    if student and not args.teacher:
+        raise XMorphError("--stage student needs --teacher RUN (a teacher run folder or its checkpoint.pt)")
     overrides: dict = {}
     if args.envs:
         overrides.setdefault("env", {})["num_envs"] = args.envs
     if args.collectors:
         overrides.setdefault("ppo", {})["collectors"] = args.collectors
     if args.time_limit:
-        overrides.setdefault("ppo", {})["time_limit_s"] = args.time_limit
+        overrides.setdefault("student" if student else "ppo", {})["time_limit_s"] = args.time_limit
     cfg = load_track_config(args.recipe, profile=args.profile, overrides=overrides or None)
+    if student:
+        return _train_student(cfg, args)
     from xmorph.track.ppo import train_teacher
 
     out = args.out or f"runs/{cfg.robot}_teacher"
@@ -55,15 +59,98 @@ def cmd_train_tracker(args) -> int:
     return 0
 
 
+def _train_student(cfg, args) -> int:
+    from xmorph.track.export import export_student
+    from xmorph.track.student import train_student
+
+    out = args.out or f"runs/{cfg.robot}_student"
+    result = train_student(cfg, args.teacher, out, iterations=args.iterations, resume=args.resume,
+                           progress=not args.json)
+    result["export"] = export_student(out)
+    if args.json:
+        emit(result, True)
+    else:
+        last = result["last"]
+        console.print(f"student: {result['iterations']} iterations, checkpoint {result['checkpoint']}"
+                      + (f", loss {last['loss_distill']:.4g}, β {last['beta']:.2f}" if last else ""))
+        console.print(f"exported: {result['export']['model']} + {result['export']['layout']}")
+    return 0
+
+
+def _fmt(v, nd=3) -> str:
+    return "—" if v is None or (isinstance(v, float) and v != v) else f"{v:.{nd}f}"
+
+
+def cmd_eval_tracker(args) -> int:
+    from xmorph.metrics.tracking import TRACKING_UNITS
+    from xmorph.track.evaluate import TABLE2, TABLE2_NAMES, compare_trackers, evaluate_tracker
+
+    if bool(args.policy) == bool(args.compare):
+        raise XMorphError("give --policy RUN (one tracker) or --compare RUN_UNCORRECTED RUN_CORRECTED")
+    common = dict(randomise=args.randomise, seed=args.seed, skip_start_s=args.skip_start, skip_end_s=args.skip_end,
+                  recipe=args.recipe, profile=args.profile)
+    if args.compare:
+        result = compare_trackers(args.compare[0], args.compare[1], args.refs, **common)
+        table = Table(title=f"Table 2 layout: {result['robot']}, {result['refs']}, DR {'on' if args.randomise else 'off'}, "
+                            f"falls {result['falls']['uncorrected']} / {result['falls']['corrected']}")
+        table.add_column("Tracker reference")
+        for k in TABLE2:
+            table.add_column(f"{TABLE2_NAMES[k]} ({TRACKING_UNITS[k]})", justify="right")
+        rows = result["table"]
+        table.add_row("Uncorrected refs", *[_fmt(rows[k]["uncorrected"]) for k in TABLE2])
+        table.add_row("Corrected refs", *[_fmt(rows[k]["corrected"]) for k in TABLE2])
+        table.add_row("Rel. improvement", *[_fmt(rows[k]["improvement_pct"], 1) + "%" for k in TABLE2])
+        table.add_row("paper (Yuna) corrected", *[_fmt(rows[k]["paper_corrected"]) for k in TABLE2])
+        table.add_row("paper rel. improvement", *[_fmt(rows[k]["paper_improvement_pct"], 1) + "%" for k in TABLE2])
+        table.add_row("goal met", *[("yes" if rows[k]["goal_met"] else "no") if "goal_met" in rows[k] else "" for k in TABLE2])
+        emit(result, args.json, table)
+        return 0
+    result = evaluate_tracker(args.policy, args.refs, video=args.video, **common)
+    table = Table(title=f"{result['kind']} {result['policy']} on {result['refs']} ({result['robot']}), "
+                        f"DR {'on' if args.randomise else 'off'}, λ = 0: falls {result['pooled']['falls']}"
+                        f"/{result['pooled']['clips']}")
+    table.add_column("clip")
+    for k in TABLE2:
+        table.add_column(f"{TABLE2_NAMES[k]} ({TRACKING_UNITS[k]})", justify="right")
+    table.add_column("survived (s)", justify="right")
+    for row in result["clips"]:
+        table.add_row(row["clip"], *[_fmt(row[k]) for k in TABLE2],
+                      f"{row['survived_s']:.2f}/{row['clip_s']:.2f}" + (" fell" if row["fell"] else ""))
+    table.add_row("pooled", *[_fmt(result["pooled"][k]) for k in TABLE2], f"falls {result['pooled']['falls']}")
+    emit(result, args.json, table)
+    if not args.json and result.get("video"):
+        console.print(f"video: {result['video']['out']} (worst | best, ghost = reference)")
+    return 0
+
+
+def add_eval_tracker(eval_subparsers) -> None:
+    """Add ``tracker`` to the ``xmorph eval`` sub-parsers (paper Table 2)."""
+    p = eval_subparsers.add_parser("tracker", help="tracking quality of a tracker in MuJoCo (paper Table 2)")
+    p.add_argument("--policy", default=None, help="student or teacher run folder (or its checkpoint.pt)")
+    p.add_argument("--compare", nargs=2, metavar=("RUN_UNCORRECTED", "RUN_CORRECTED"), default=None,
+                   help="the paper's ablation: two trackers on the same references, Table 2 layout")
+    p.add_argument("--refs", default=None, help="folder of .npz reference clips (default: the recipe's held-out split)")
+    p.add_argument("--randomise", action="store_true", help="domain randomisation and observation noise on")
+    p.add_argument("--video", default=None, help="write worst | best clip (executed, reference ghost) to .mp4/.gif")
+    p.add_argument("--skip-start", type=float, default=0.0, help="seconds left out at the start of each clip")
+    p.add_argument("--skip-end", type=float, default=0.0, help="seconds left out at the end of each clip")
+    p.add_argument("--recipe", default=None, help="for a teacher run: the recipe it was trained with")
+    p.add_argument("--profile", default=None)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_eval_tracker)
+
+
 def _train_tracker_args(p) -> None:
     p.add_argument("--recipe", required=True, help="recipe name (recipes/<name>.yaml) or path")
     p.add_argument("--stage", default="teacher", choices=["teacher", "student"])
+    p.add_argument("--teacher", default=None, help="--stage student: the teacher run folder (or checkpoint.pt)")
     p.add_argument("--profile", default=None, help="recipe profile, e.g. quick")
     p.add_argument("--iterations", type=int, default=None)
     p.add_argument("--envs", type=int, default=None, help="override track.env.num_envs")
     p.add_argument("--collectors", type=int, default=None, help="worker processes (TorchRL multi-process collector)")
     p.add_argument("--time-limit", type=float, default=None, help="stop after this many seconds")
-    p.add_argument("--out", default=None, help="run folder (default runs/<robot>_teacher)")
+    p.add_argument("--out", default=None, help="run folder (default runs/<robot>_teacher or runs/<robot>_student)")
     p.add_argument("--resume", action="store_true", help="continue from <out>/checkpoint.pt")
     p.add_argument("--wandb", default="disabled", choices=["disabled", "offline", "online"])
     p.add_argument("--json", action="store_true")
@@ -72,7 +159,8 @@ def _train_tracker_args(p) -> None:
 
 def add_train_tracker(train_subparsers) -> None:
     """Add ``tracker`` to the ``xmorph train`` sub-parsers."""
-    _train_tracker_args(train_subparsers.add_parser("tracker", help="train the tracking policy (privileged PPO teacher)"))
+    _train_tracker_args(train_subparsers.add_parser(
+        "tracker", help="train the tracking policy (privileged PPO teacher, or the distilled student)"))
 
 
 def add_bench_env(bench_subparsers) -> None:

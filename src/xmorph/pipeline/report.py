@@ -12,6 +12,10 @@ TABLE1 = [("root_speed_p95", "Root speed p95 (m/s)"), ("foot_slip", "Foot slip (
           ("floating_err", "Floating err. (cm)"), ("joint_acc_p95", "Joint acc. p95 (rad/s²)")]
 
 
+TABLE2 = [("joint_mae", "Joint MAE (deg)"), ("root_vel_rmse", "Root vel. RMSE (m/s)"), ("yaw_rate_rmse", "Yaw-rate RMSE (rad/s)"),
+          ("base_height_std", "Base height std (cm)"), ("foot_slip", "Foot slip (cm/s)"), ("fall_rate", "Falls (fraction)")]
+
+
 def _fmt(value) -> str:
     return "—" if value is None else f"{value:.4g}" if isinstance(value, float) else str(value)
 
@@ -37,5 +41,12 @@ def write_report(report: dict, out: Path) -> None:
     if evaluation:
         lines += ["", "## Reference quality (paper Table 1 layout)", ""]
         lines += table1(evaluation["reference_raw"], evaluation["reference_corrected"])
+    tracking = report["stages"].get("evaluate_tracker", {}).get("figures", {})
+    if tracking:
+        lines += ["", "## Tracking quality of the student (paper Table 2 layout)", "",
+                  "| metric | randomisation off | randomisation on |", "|---|---|---|"]
+        for key, label in TABLE2:
+            lines.append(f"| {label} | {_fmt(tracking['tracking'].get(key))} | "
+                         f"{_fmt(tracking['tracking_randomised'].get(key))} |")
     write_text_atomic(out / "report.md", "\n".join(lines) + "\n")
     write_text_atomic(out / "report.json", json.dumps(report, indent=2, default=float))

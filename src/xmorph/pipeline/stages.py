@@ -81,11 +81,13 @@ def run_library(ctx: StageContext) -> dict:
 
 
 def run_retarget_train(ctx: StageContext) -> dict:
-    from xmorph.retarget.config import build_config
+    from xmorph.retarget.config import PROFILES, build_config
     from xmorph.retarget.train import train
 
     lib = ctx.inputs["library"]
-    cfg = build_config(ctx.recipe.sections.get("retarget"), task=ctx.task.name, file=str(ctx.recipe.file))
+    preset = ctx.recipe.profile if ctx.recipe.profile in PROFILES else "full"  # the stage's own sized preset
+    cfg = build_config(ctx.recipe.sections.get("retarget"), task=ctx.task.name, profile=preset,
+                       file=str(ctx.recipe.file))
     summary = train(ctx.task, cfg, _clips(lib / "source" / "clips"), _clips(lib / "target" / "clips"),
                     ctx.out, resume=ctx.resume, progress=ctx.progress)
     return {k: summary[k] for k in ("steps", "best_val", "seconds") if k in summary}
@@ -105,9 +107,12 @@ def run_retarget(ctx: StageContext) -> dict:
 
 
 def run_correct_train(ctx: StageContext) -> dict:
+    from xmorph.correct.config import PROFILES, CorrectConfig
     from xmorph.correct.train import train_corrector
 
-    summary = train_corrector(_clips(ctx.inputs["retarget"] / "raw"), ctx.task.target, ctx.config("correct"), ctx.out,
+    preset = ctx.recipe.profile if ctx.recipe.profile in PROFILES else None  # the stage's own sized preset
+    cfg = CorrectConfig.from_mapping(ctx.recipe.sections.get("correct"), str(ctx.recipe.file), "correct", profile=preset)
+    summary = train_corrector(_clips(ctx.inputs["retarget"] / "raw"), ctx.task.target, cfg, ctx.out,
                               resume=ctx.resume, task=ctx.task.name)
     return {k: v for k, v in summary.items() if isinstance(v, (int, float, str))}
 
@@ -148,6 +153,28 @@ def run_track_teacher(ctx: StageContext) -> dict:
     return {k: v for k, v in summary.items() if isinstance(v, (int, float, str))}
 
 
+def run_track_student(ctx: StageContext) -> dict:
+    """Distil the teacher into the deployable student (DAgger) and export it (TorchScript + layout JSON)."""
+    from xmorph.track.export import export_student
+    from xmorph.track.student import train_student
+
+    clips = _clips(ctx.inputs["correct"] / "corrected")
+    summary = train_student(ctx.config("track"), ctx.inputs["track_teacher"], ctx.out, resume=ctx.resume, clips=clips,
+                            progress=ctx.progress)
+    summary["export"] = export_student(ctx.out)
+    return {k: v for k, v in summary.items() if isinstance(v, (int, float, str))}
+
+
+def run_evaluate_tracker(ctx: StageContext) -> dict:
+    """Table 2 tracking metrics of the student on the corrected references, randomisation off and on."""
+    from xmorph.track.evaluate import evaluate_tracker
+
+    refs = ctx.inputs["correct"] / "corrected"
+    off = evaluate_tracker(ctx.inputs["track_student"], refs=refs)
+    on = evaluate_tracker(ctx.inputs["track_student"], refs=refs, randomise=True)
+    return {"tracking": off.get("pooled", off), "tracking_randomised": on.get("pooled", on)}
+
+
 def run_evaluate(ctx: StageContext) -> dict:
     """Reference quality of raw vs corrected references (paper Table 1 layout)."""
     from xmorph.metrics import reference_metrics_batch
@@ -166,7 +193,10 @@ STAGES: list[Stage] = [
     Stage("correct", run_correct, ("retarget", "correct_train"), (), "correct the raw references"),
     Stage("causal_train", run_causal_train, ("correct",), ("causal",), "train the causal (streaming) retargeter"),
     Stage("track_teacher", run_track_teacher, ("correct",), ("track",), "train the privileged PPO tracker"),
+    Stage("track_student", run_track_student, ("correct", "track_teacher"), ("track",), "distil the deployable student"),
     Stage("evaluate", run_evaluate, ("retarget", "correct"), ("metrics",), "reference metrics, raw vs corrected"),
+    Stage("evaluate_tracker", run_evaluate_tracker, ("correct", "track_student"), ("metrics",),
+          "tracking metrics of the student (Table 2)"),
 ]
 
 

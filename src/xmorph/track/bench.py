@@ -1,9 +1,14 @@
-"""``xmorph bench-env``: tracking-env steps/s with random actions vs raw ``mujoco.batch`` stepping.
+"""``xmorph bench env``: tracking-env steps/s with random actions vs raw ``mujoco.batch`` stepping.
 
 The raw figure steps the same compiled model (same N, threads and decimation) with
 ``Batch.step(nstep=decimation, stage=mjSTAGE_POS)`` and nothing else; the ratio env/raw is the fraction
 of time the env spends inside MuJoCo. Runs alternate (raw, env, raw, env, …) and the best of each is kept,
 so a shared, noisy machine affects both alike.
+
+The breakdown times the parts *inside* real ``step_and_maybe_reset`` calls (exclusive times: a reference
+gather made while computing a reward counts as ``references``, not ``rewards``); ``torchrl_and_rest`` is the
+remainder: TorchRL's step/reset bookkeeping (spec checks, ``step_mdp``, the partial-reset merge), the
+action/prior write, randomisation and the TensorDicts.
 """
 
 from __future__ import annotations
@@ -13,6 +18,9 @@ import time
 import mujoco
 import numpy as np
 import torch
+
+PARTS = {"physics": None, "state_read": "_read_state", "references": "_gather_rows", "rewards": "_rewards",
+         "terminations": "_terminations", "observations": "_observations", "partial_reset_place": "_place"}
 
 
 def bench_env(recipe: str, robot: str | None = None, num_envs: int = 256, steps: int = 100, repeats: int = 3,
@@ -31,66 +39,80 @@ def bench_env(recipe: str, robot: str | None = None, num_envs: int = 256, steps:
     action = torch.zeros(n, env.spec.num_joints)
     td = env.reset()
     gen = torch.Generator().manual_seed(0)
+    resets = 0
     for _ in range(repeats):
         env.reset()
         start = time.perf_counter()
         for _ in range(steps):
             env.batch.step(nstep=dec, stage=stage)
         raw_times.append(time.perf_counter() - start)
-        env.reset()
+        td = env.reset()
         start = time.perf_counter()
         for _ in range(steps):
             td["action"] = action.uniform_(-1, 1, generator=gen)
-            _, td = env.step_and_maybe_reset(td)
+            nxt, td = env.step_and_maybe_reset(td)
+            resets += bool(nxt["next", "done"].any())
         env_times.append(time.perf_counter() - start)
     raw = n * steps / min(raw_times)
     env_rate = n * steps / min(env_times)
     result = {"robot": env.spec.name, "num_envs": n, "decimation": dec, "threads": env.batch.nthread,
               "steps": steps, "env_steps_per_s": env_rate, "raw_steps_per_s": raw, "ratio": env_rate / raw,
-              "physics_steps_per_s_raw": raw * dec, "torch_threads": torch.get_num_threads()}
+              "physics_steps_per_s_raw": raw * dec, "torch_threads": torch.get_num_threads(),
+              "env_torch_threads": cfg.env.torch_threads, "steps_with_resets": resets / (repeats * steps)}
     if profile_terms:
-        result["breakdown_ms_per_step"] = _breakdown(env, steps=max(10, steps // 4))
+        result["breakdown_ms_per_step"] = _breakdown(env, steps=max(10, steps // 2))
     return result
 
 
+class _Timers:
+    """Exclusive wall time per part: a part's clock pauses while a nested part runs."""
+
+    def __init__(self):
+        self.total = {k: 0.0 for k in PARTS}
+        self.stack: list[list] = []
+
+    def wrap(self, name, fn):
+        def timed(*a, **kw):
+            self.stack.append(0.0)              # time spent in nested parts
+            start = time.perf_counter()
+            try:
+                return fn(*a, **kw)
+            finally:
+                elapsed = time.perf_counter() - start
+                child = self.stack.pop()
+                self.total[name] += elapsed - child
+                if self.stack:
+                    self.stack[-1] += elapsed
+        return timed
+
+
 def _breakdown(env, steps: int) -> dict:
-    """Where the time of one env step goes (ms): physics, state read, rewards, terminations, observations, rest."""
+    """ms per step of each part of real env steps (random actions), plus the TorchRL/other remainder."""
+    timers = _Timers()
+    wrapped = [m for m in PARTS.values() if m and hasattr(env, m)]      # (older envs lack some parts)
+    for part, meth in PARTS.items():
+        if meth in wrapped:
+            setattr(env, meth, timers.wrap(part, getattr(env, meth)))
+    batch_step = env.batch.step
+    env.batch.step = timers.wrap("physics", batch_step)
     n = env.N
     a = torch.zeros(n, env.spec.num_joints)
-    stage = mujoco.mjtStage.mjSTAGE_POS.value
-    parts = {"physics": 0.0, "state_read": 0.0, "rewards": 0.0, "terminations": 0.0, "observations": 0.0, "total": 0.0}
+    gen = torch.Generator().manual_seed(1)
     td = env.reset()
-    from xmorph.track.env import _torch_threads
-
-    for _ in range(steps):
-        with _torch_threads(env.cfg.env.torch_threads):
-            _one_breakdown(env, parts, stage)
-        td["action"] = a
-        s = time.perf_counter()
-        _, td = env.step_and_maybe_reset(td)
-        parts["total"] += time.perf_counter() - s
-    out = {k: 1000 * v / steps for k, v in parts.items()}
-    out["other (TorchRL step/reset, action, prior, DR)"] = out["total"] - sum(out[k] for k in parts if k != "total")
+    for k in timers.total:
+        timers.total[k] = 0.0
+    total = 0.0
+    try:
+        for _ in range(steps):
+            td["action"] = a.uniform_(-1, 1, generator=gen)
+            s = time.perf_counter()
+            _, td = env.step_and_maybe_reset(td)
+            total += time.perf_counter() - s
+    finally:
+        for meth in wrapped:
+            delattr(env, meth)
+        env.batch.step = batch_step
+    out = {k: 1000 * v / steps for k, v in timers.total.items()}
+    out["torchrl_and_rest"] = 1000 * total / steps - sum(out.values())
+    out["total"] = 1000 * total / steps
     return {k: float(np.round(v, 3)) for k, v in out.items()}
-
-
-def _one_breakdown(env, parts, stage):
-    from xmorph.track import terms as T
-
-    if True:
-        t0 = time.perf_counter()
-        env.batch.step(nstep=env.decimation, stage=stage)
-        t1 = time.perf_counter()
-        env._read_state(None)
-        t2 = time.perf_counter()
-        for term in env.cfg.rewards:
-            T.REWARDS[term.term](env, **term.params)
-        t3 = time.perf_counter()
-        for term in env.cfg.terminations:
-            T.TERMINATIONS[term.term](env, **term.params)
-        t4 = time.perf_counter()
-        env._observations()
-        t5 = time.perf_counter()
-        for k, dt in zip(("physics", "state_read", "rewards", "terminations", "observations"),
-                         (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4)):
-            parts[k] += dt

@@ -12,6 +12,7 @@ Layout (see ``docs/tracking.md`` and ``recipes/go2_locomotion.yaml``)::
       terminations: {label: null | {term: name, <params>}, ...}
       randomisation: {friction: [lo, hi], ...}
       ppo: {...}
+      student: {history: 1, beta_iterations: 50, ...}   # distillation of the deployable student (student.py)
 """
 
 from __future__ import annotations
@@ -45,6 +46,9 @@ class ReferenceCfg:
     clips_per_kind: int = 3
     held_out: float = 0.2
     seed: int = 0
+    behaviours: list[str] = field(default_factory=list)   # synth: behaviours to mix ([]: the robot's locomotion ones)
+    minutes: float = 5.0               # synth: total reference time
+    speed: list[float] = field(default_factory=lambda: [0.2, 0.7])   # synth: gait speeds, fraction of each gait's limit
 
 
 @dataclass
@@ -95,6 +99,35 @@ class PPOCfg:
     collectors: int = 1                # >1: TorchRL multi-process collector, num_envs split between them
     save_every: int = 50
     time_limit_s: float = 0.0          # stop after this wall time (0: none)
+    threads: int = 0                   # torch threads for the whole run (0: leave as is; 1 on a small, shared CPU)
+    seed: int = 1
+
+
+@dataclass
+class StudentCfg:
+    """Deployable student distilled from the teacher (DAgger): ``xmorph train tracker --stage student``.
+
+    The student reads the ``policy`` group (noised per term with ``observation_noise``) as a flattened history
+    of its last ``history`` observations (1: the current one only; the paper uses 5 for B2-Z1). Rollouts mix
+    teacher and student actions per step and world: the teacher's with probability β, linear
+    ``beta_start`` → 0 over ``beta_iterations``; the loss is ‖π_student − π_teacher‖² on every visited state.
+    """
+
+    history: int = 1
+    hidden: list[int] = field(default_factory=lambda: [512, 256, 128])
+    iterations: int = 300
+    steps_per_env: int = 24
+    epochs: int = 2
+    minibatches: int = 4
+    lr: float = 5e-4
+    max_grad_norm: float = 1.0
+    beta_start: float = 1.0
+    beta_iterations: int = 50
+    buffer_iterations: int = 4          # DAgger aggregation: keep the visited states of this many iterations
+    observation_noise: bool = True      # Table 10 noise on the student's inputs (the teacher's stay clean)
+    prior: float = 0.0                  # APEX λ during distillation (deployment has none)
+    save_every: int = 50
+    time_limit_s: float = 0.0
     seed: int = 1
 
 
@@ -110,6 +143,7 @@ class TrackConfig:
     randomisation: dict[str, Any]
     ppo: PPOCfg
     file: str = ""
+    student: StudentCfg = field(default_factory=StudentCfg)
 
     @classmethod
     def from_mapping(cls, mapping: dict, file: str = "<recipe>", key: str = "track") -> "TrackConfig":
@@ -117,7 +151,8 @@ class TrackConfig:
         return track_config(mapping, file)
 
 
-TOP_KEYS = ("robot", "references", "env", "prior", "observations", "rewards", "terminations", "randomisation", "ppo")
+TOP_KEYS = ("robot", "references", "env", "prior", "observations", "rewards", "terminations", "randomisation", "ppo",
+            "student")
 GROUPS = ("policy", "privileged")
 SCHEDULES = ("linear", "exp", "cosine", "constant")
 RANDOMISATION_KEYS = ("friction", "base_mass_offset", "base_mass_scale", "link_mass_scale", "com_offset", "kp_scale",
@@ -196,7 +231,11 @@ def track_config(data: dict, file: str = "<recipe>", overrides: dict | None = No
         randomisation=dict(rand),
         ppo=apply_mapping(PPOCfg(), data.get("ppo"), file, "track.ppo"),
         file=file,
+        student=apply_mapping(StudentCfg(), data.get("student"), file, "track.student"),
     )
+    if cfg.student.history < 1:
+        raise SpecError(file, "track.student.history", f"history {cfg.student.history} < 1",
+                        "1 = the current observation only")
     if not cfg.observations["policy"]:
         raise SpecError(file, "track.observations.policy", "no deployable observation terms",
                         "list at least one, e.g. projected_gravity: null")

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 from dataclasses import dataclass
 
 import mujoco
@@ -61,6 +62,7 @@ class State:
 
     root_pos: torch.Tensor
     root_quat: torch.Tensor
+    root_rot: torch.Tensor              # R(root_quat) [N, 3, 3]; R.T v = v @ R
     lin_vel_w: torch.Tensor
     lin_vel_b: torch.Tensor
     ang_vel_b: torch.Tensor
@@ -98,6 +100,20 @@ class _torch_threads:
     def __exit__(self, *exc):
         if self.n and self.n != self.old:
             torch.set_num_threads(self.old)
+
+
+def _cols(index) -> slice | torch.Tensor:
+    """A slice when ``index`` is a contiguous ascending run (a view, no gather), else a LongTensor."""
+    idx = np.asarray(index, dtype=np.int64).reshape(-1)
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return torch.as_tensor(idx)
+
+
+def _take(x: torch.Tensor, cols, dim: int = 1) -> torch.Tensor:
+    if isinstance(cols, slice):
+        return x[(slice(None),) * dim + (cols,)]
+    return x.index_select(dim, cols)
 
 
 class TrackingEnv(EnvBase):
@@ -144,6 +160,10 @@ class TrackingEnv(EnvBase):
         self._xpos, self._site_xpos = b.bind("xpos"), b.bind("site_xpos")
         self._qpos, self._qvel, self._ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
         self._xfrc = b.bind("xfrc_applied")
+        with warnings.catch_warnings():        # read-only outputs: torch views, never written through
+            warnings.simplefilter("ignore", UserWarning)
+            self._t = {k: torch.from_numpy(getattr(self, "_" + k)) for k in
+                       ("qpos", "qvel", "ctrl", "xpos", "site_xpos", "sensordata", "actuator_force")}
         self.root_body_id = m.body(spec.root_body).id
         rq = self.robot.root_qpos
         self.root_qpos = np.arange(rq.start, rq.stop)
@@ -157,6 +177,18 @@ class TrackingEnv(EnvBase):
         self.ee_ids = [spec.points.index(p) for p in spec.end_effectors.values()] or list(range(self.num_feet))
         self.sensor_adr = np.array([m.sensor_adr[m.sensor(f"xm_contact_{i}").id] for i in range(len(feet_bodies) + len(bad))],
                                    dtype=np.int64)
+        # per-step read plan: column selections of the bound arrays (slices where contiguous)
+        ns = len(self.sensor_adr)
+        self._sens_cols = torch.as_tensor(np.concatenate([self.sensor_adr] + [self.sensor_adr + 1 + k for k in range(3)]))
+        self._ns = ns
+        self._q_cols, self._qd_cols = _cols(self.qpos_index), _cols(self.dof_index)
+        self._act_cols = _cols(self.act_index)
+        self._r0, self._d0 = int(self.root_qpos[0]), int(self.root_dof[0])
+        nb = m.nbody
+        self._pt_cols = _cols([i if kind == "body" else nb + i for kind, i in self.point_kind])
+        self._pts_sites_only = all(kind == "site" for kind, _ in self.point_kind)
+        if self._pts_sites_only:
+            self._pt_cols = _cols([i for _, i in self.point_kind])
         self.default_pose = torch.as_tensor(spec.default_pose, dtype=torch.float32)
         self.action_scale = torch.as_tensor(spec.action_scale, dtype=torch.float32)
         self.joint_limits = torch.as_tensor(spec.joint_limits, dtype=torch.float32)
@@ -176,6 +208,10 @@ class TrackingEnv(EnvBase):
         self.t = torch.zeros(n_env, dtype=torch.long)
         self.ep_len = torch.zeros(n_env, dtype=torch.long)
         self._ref_cache: dict = {}
+        self._ref_offsets: list[int] = []   # frame offsets the terms asked for (learned on the first step)
+        self._ref_rows: dict[int, torch.Tensor] = {}
+        self._ref_base = None
+        self._reward_w = torch.tensor([t.weight for t in cfg.rewards], dtype=torch.float32)
         self.rng = torch.Generator().manual_seed(seed)
         self.np_rng = np.random.default_rng(seed)
         from xmorph.track.randomize import Randomizer
@@ -188,13 +224,37 @@ class TrackingEnv(EnvBase):
 
     # ------------------------------------------------------------------ helpers used by the terms
     def ref(self, key: str, offset: int = 0) -> torch.Tensor:
-        """Reference ``key`` at frame ``t + offset`` of each world's clip, [N, ...]."""
+        """Reference ``key`` at frame ``t + offset`` of each world's clip, [N, ...].
+
+        All offsets the terms use are gathered together, once per state: one row gather of the packed
+        reference table [N, K, D]; each ``ref`` is then a view of it."""
         k = (key, offset)
-        if k not in self._ref_cache:
-            if ("__idx", offset) not in self._ref_cache:
-                self._ref_cache[("__idx", offset)] = self.library.index(self.clip, self.t, offset)
-            self._ref_cache[k] = self.library.data[key][self._ref_cache[("__idx", offset)]]
-        return self._ref_cache[k]
+        out = self._ref_cache.get(k)
+        if out is None:
+            rows = self._ref_rows.get(offset)
+            if rows is None:
+                rows = self._gather_rows(offset)
+            out = self._ref_cache[k] = self.library.field(rows, key)
+        return out
+
+    def _gather_rows(self, offset: int) -> torch.Tensor:
+        lib = self.library
+        if self._ref_base is None:
+            self._ref_base, self._ref_last = lib.offsets[self.clip], lib.lengths[self.clip] - 1
+        if offset not in self._ref_offsets:
+            self._ref_offsets.append(offset)
+            if self._ref_rows:              # a new offset mid-state: gather it alone
+                tt = torch.minimum((self.t + offset).clamp_min(0), self._ref_last)
+                self._ref_rows[offset] = lib.table.index_select(0, self._ref_base + tt)
+                return self._ref_rows[offset]
+        offs = torch.tensor(self._ref_offsets)
+        tt = torch.minimum((self.t.unsqueeze(1) + offs).clamp_min(0), self._ref_last.unsqueeze(1))      # [N, K]
+        rows = lib.table.index_select(0, (self._ref_base.unsqueeze(1) + tt).reshape(-1)).view(self.N, len(offs), -1)
+        self._ref_rows = {o: rows[:, i] for i, o in enumerate(self._ref_offsets)}
+        return self._ref_rows[offset]
+
+    def _invalidate_refs(self) -> None:
+        self._ref_cache, self._ref_rows, self._ref_base = {}, {}, None
 
     @property
     def prior_scale(self) -> float:
@@ -231,43 +291,62 @@ class TrackingEnv(EnvBase):
 
     # ------------------------------------------------------------------ state
     def _read_state(self, reset: torch.Tensor | None) -> None:
-        """Refresh ``self.s`` from the batch; ``reset`` [N] bool marks worlds whose history restarts."""
-        qpos = torch.from_numpy(self._qpos).float()
-        qvel = torch.from_numpy(self._qvel).float()
-        rp, rq = qpos[:, self.root_qpos[:3]], qpos[:, self.root_qpos[3:]]
-        rq = rq / rq.norm(dim=-1, keepdim=True).clamp_min(1e-9)
-        v_w, w_b = qvel[:, self.root_dof[:3]], qvel[:, self.root_dof[3:]]
-        xpos = torch.from_numpy(self._xpos).float()
-        sxpos = torch.from_numpy(self._site_xpos).float()
-        pts = torch.stack([sxpos[:, i] if kind == "site" else xpos[:, i] for kind, i in self.point_kind], dim=1)
-        yq = quat.yaw_quat(rq).unsqueeze(1).expand(-1, pts.shape[1], -1)
-        pts_h = quat.rotate_inv(yq, pts - rp.unsqueeze(1))
-        sd = torch.from_numpy(self._sensordata).float()
-        found = sd[:, self.sensor_adr] > 0
-        force = torch.stack([sd[:, self.sensor_adr + 1 + k] for k in range(3)], -1).norm(dim=-1)
-        contact = found & (force > self.cfg.env.contact_threshold)
-        k = len(self.feet_bodies)
+        """Refresh ``self.s`` from the batch; ``reset`` [N] bool marks worlds whose history restarts (``None``
+        after a control step: every world's history moves on by one step).
+
+        Each bound output is converted once ([N, ...] float64 → float32, a torch view of the batch's memory
+        in, one copy out); everything else is slices / one gather of those."""
+        tt = self._t
+        qpos, qvel = tt["qpos"].to(torch.float32), tt["qvel"].to(torch.float32)
+        r0, d0, n = self._r0, self._d0, self.N
+        rp, rq = qpos[:, r0:r0 + 3], qpos[:, r0 + 3:r0 + 7]
+        rq = rq * (rq * rq).sum(-1, keepdim=True).clamp_min(1e-18).rsqrt()
+        R = quat.matrix(rq)
+        v_w, w_b = qvel[:, d0:d0 + 3], qvel[:, d0 + 3:d0 + 6]
+        xpos = tt["xpos"].to(torch.float32)
+        if self._pts_sites_only:
+            pts = _take(tt["site_xpos"], self._pt_cols).to(torch.float32)
+        else:
+            pts = _take(torch.cat([xpos, tt["site_xpos"].to(torch.float32)], 1), self._pt_cols)
+        rel = pts - rp.unsqueeze(1)
+        hx, hy = R[:, 0, 0], R[:, 1, 0]                           # heading: the base x axis projected on the ground
+        h = torch.sqrt(hx * hx + hy * hy).clamp_min(1e-9)
+        c, si = (hx / h).unsqueeze(1), (hy / h).unsqueeze(1)
+        px, py = rel[..., 0], rel[..., 1]
+        pts_h = torch.stack([c * px + si * py, c * py - si * px, rel[..., 2]], -1)
+        sd = tt["sensordata"].index_select(1, self._sens_cols).to(torch.float32)
+        ns, k = self._ns, len(self.feet_bodies)
+        f3 = sd[:, ns:].view(n, 3, ns)
+        force = (f3 * f3).sum(1).sqrt()
+        contact = (sd[:, :ns] > 0) & (force > self.cfg.env.contact_threshold)
+        q, qd = _take(qpos, self._q_cols), _take(qvel, self._qd_cols)
+        feet = contact[:, :k]
         prev = self.s
-        n, nj = self.N, self.spec.num_joints
-        zeros_a = torch.zeros(n, nj)
-        s = State(root_pos=rp, root_quat=rq, lin_vel_w=v_w, lin_vel_b=quat.rotate_inv(rq, v_w), ang_vel_b=w_b,
-                  gravity_b=quat.rotate_inv(rq, GRAVITY.expand(n, 3)), q=qpos[:, self.qpos_index], qd=qvel[:, self.dof_index],
-                  qd_prev=qvel[:, self.dof_index], torque=torch.from_numpy(self._actuator_force).float()[:, self.act_index],
-                  body_pos_w=xpos[:, self.body_ids], points_w=pts, points_h=pts_h, points_vel_w=torch.zeros_like(pts),
-                  points_vel_prev_w=torch.zeros_like(pts), feet_contact=contact[:, :k], feet_contact_prev=contact[:, :k],
-                  feet_force=force[:, :k], bad_contact=contact[:, k:], action=zeros_a, action_prev=zeros_a.clone(),
-                  action_prev2=zeros_a.clone())
-        if prev is not None:
-            keep = torch.ones(n, dtype=torch.bool) if reset is None else ~reset
-            kk = keep.unsqueeze(-1)
-            s.qd_prev = torch.where(kk, prev.qd, s.qd)
-            s.points_vel_w = torch.where(kk.unsqueeze(-1), (pts - prev.points_w) / self.control_dt, 0.0)
-            s.points_vel_prev_w = torch.where(kk.unsqueeze(-1), prev.points_vel_w, 0.0)
-            s.feet_contact_prev = torch.where(kk, prev.feet_contact, s.feet_contact)
-            s.action, s.action_prev, s.action_prev2 = (torch.where(kk, prev.action, 0.0), torch.where(kk, prev.action_prev, 0.0),
-                                                       torch.where(kk, prev.action_prev2, 0.0))
+        s = State(root_pos=rp, root_quat=rq, root_rot=R, lin_vel_w=v_w, lin_vel_b=(v_w.unsqueeze(1) @ R).squeeze(1),
+                  ang_vel_b=w_b, gravity_b=-R[:, 2], q=q, qd=qd, qd_prev=qd,
+                  torque=_take(tt["actuator_force"], self._act_cols).to(torch.float32), body_pos_w=xpos[:, 1:],
+                  points_w=pts, points_h=pts_h, points_vel_w=None, points_vel_prev_w=None, feet_contact=feet,
+                  feet_contact_prev=feet, feet_force=force[:, :k], bad_contact=contact[:, k:], action=None, action_prev=None,
+                  action_prev2=None)
+        if prev is None:                              # full reset: history restarts everywhere
+            zeros_a = torch.zeros(n, self.spec.num_joints)
+            s.points_vel_w, s.points_vel_prev_w = torch.zeros_like(pts), torch.zeros_like(pts)
+            s.action, s.action_prev, s.action_prev2 = zeros_a, zeros_a.clone(), zeros_a.clone()
+        elif reset is None:                           # one control step later
+            s.qd_prev, s.feet_contact_prev = prev.qd, prev.feet_contact
+            s.points_vel_w = (pts - prev.points_w) * (1.0 / self.control_dt)
+            s.points_vel_prev_w = prev.points_vel_w
+            s.action, s.action_prev, s.action_prev2 = prev.action, prev.action_prev, prev.action_prev2
+        else:                                         # partial reset: the other worlds' history is kept as it was
+            r1, r2 = reset.view(n, 1), reset.view(n, 1, 1)
+            s.qd_prev = torch.where(r1, qd, prev.qd_prev)
+            s.feet_contact_prev = torch.where(r1, feet, prev.feet_contact_prev)
+            s.points_vel_w = torch.where(r2, 0.0, prev.points_vel_w)
+            s.points_vel_prev_w = torch.where(r2, 0.0, prev.points_vel_prev_w)
+            s.action, s.action_prev, s.action_prev2 = (torch.where(r1, 0.0, prev.action), torch.where(r1, 0.0, prev.action_prev),
+                                                       torch.where(r1, 0.0, prev.action_prev2))
         self.s = s
-        self._ref_cache = {}
+        self._invalidate_refs()
 
     def _place(self, ids: np.ndarray) -> None:
         """Reference-state initialisation (with noise) of worlds ``ids``."""
@@ -307,21 +386,41 @@ class TrackingEnv(EnvBase):
         self._read_state(None)
 
     # ------------------------------------------------------------------ TorchRL API
-    def _observations(self) -> dict[str, torch.Tensor]:
+    def _observations(self, finite: bool = False) -> dict[str, torch.Tensor]:
+        """The observation groups (+ the ``joint_err`` / ``vel_err`` diagnostics); ``finite``: NaN/inf → 0."""
         out = {}
         noisy = self.cfg.env.observation_noise
         for group, key in (("policy", "observation"), ("privileged", "privileged")):
             parts = []
             for term in self.cfg.observations[group]:
-                x = T.OBSERVATIONS[term.term](self, **term.params).float()
+                x = T.OBSERVATIONS[term.term](self, **term.params)
                 if noisy and group == "policy" and term.noise > 0:
                     x = x + (torch.rand(x.shape, generator=self.rng) * 2 - 1) * term.noise
                 parts.append(x)
-            out[key] = torch.cat(parts, -1) if parts else torch.zeros(self.N, 0)
+            x = torch.cat(parts, -1).float() if parts else torch.zeros(self.N, 0)
+            out[key] = torch.nan_to_num_(x, nan=0.0, posinf=0.0, neginf=0.0) if finite else x
         q_ref, v_ref = self.ref("joint_pos"), self.ref("lin_vel_b")
         out["joint_err"] = (self.s.q - q_ref).abs().mean(-1, keepdim=True)
-        out["vel_err"] = (self.s.lin_vel_b[:, :2] - v_ref[:, :2]).norm(dim=-1, keepdim=True)
+        dv = self.s.lin_vel_b[:, :2] - v_ref[:, :2]
+        out["vel_err"] = (dv * dv).sum(-1, keepdim=True).sqrt()
+        if finite:
+            out["joint_err"] = torch.nan_to_num_(out["joint_err"], nan=0.0, posinf=0.0, neginf=0.0)
+            out["vel_err"] = torch.nan_to_num_(out["vel_err"], nan=0.0, posinf=0.0, neginf=0.0)
         return out
+
+    def _terminations(self, failed: torch.Tensor) -> torch.Tensor:
+        terminated = failed | ~torch.isfinite(self.s.q).all(-1) | ~torch.isfinite(self.s.root_pos).all(-1)
+        for term in self.cfg.terminations:
+            terminated |= T.TERMINATIONS[term.term](self, **term.params)
+        return terminated
+
+    def _rewards(self) -> torch.Tensor:
+        """Σ weight · dt · term, all terms stacked and weighted in one product."""
+        if not self.cfg.rewards:
+            return torch.zeros(self.N)
+        vals = torch.stack([T.REWARDS[t.term](self, **t.params).float() for t in self.cfg.rewards], -1)
+        dt = self.control_dt if self.cfg.env.reward_dt_scale else 1.0
+        return vals @ (self._reward_w * dt)
 
     def _make_specs(self) -> None:
         obs = self._observations()
@@ -334,6 +433,21 @@ class TrackingEnv(EnvBase):
         self.done_spec = Composite(
             done=Categorical(2, shape=(n, 1), dtype=torch.bool), terminated=Categorical(2, shape=(n, 1), dtype=torch.bool),
             truncated=Categorical(2, shape=(n, 1), dtype=torch.bool), shape=(n,))
+
+    # the public entry points run entirely (TorchRL's own bookkeeping too: the partial-reset merge is a
+    # torch.where per key) on the env's torch threads; intra-op threads on tiny tensors cost far more than
+    # they save, above all on a loaded machine
+    def step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        with _torch_threads(self.cfg.env.torch_threads):
+            return super().step(tensordict)
+
+    def reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        with _torch_threads(self.cfg.env.torch_threads):
+            return super().reset(tensordict, **kwargs)
+
+    def step_and_maybe_reset(self, tensordict: TensorDictBase) -> tuple[TensorDictBase, TensorDictBase]:
+        with _torch_threads(self.cfg.env.torch_threads):
+            return super().step_and_maybe_reset(tensordict)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         with _torch_threads(self.cfg.env.torch_threads):
@@ -354,7 +468,7 @@ class TrackingEnv(EnvBase):
             if len(ids):
                 self._place(ids)
                 self._read_state(mask)
-        obs = self._observations()
+        obs = self._observations(finite=True)
         false = torch.zeros(self.N, 1, dtype=torch.bool)
         return TensorDict({**obs, "done": false, "terminated": false.clone(), "truncated": false.clone()},
                           batch_size=self.batch_size)
@@ -365,8 +479,15 @@ class TrackingEnv(EnvBase):
         s = self.s
         s.action_prev2, s.action_prev, s.action = s.action_prev, s.action, a
         q_next = self.ref("joint_pos", 1)
-        target = self.default_pose + self.action_scale * a + self.prior_scale * (q_next - s.q)
-        self._ctrl[:, self.act_index] = target.double().numpy()
+        lam = self.prior_scale
+        target = torch.addcmul(self.default_pose, self.action_scale, a)
+        if lam:
+            target = target.add_(q_next - s.q, alpha=lam)
+        ctrl = self._t["ctrl"]
+        if isinstance(self._act_cols, slice):
+            ctrl[:, self._act_cols] = target
+        else:
+            ctrl.index_copy_(1, self._act_cols, target.double())
         if self.randomizer is not None:
             self.randomizer.before_step()
         failed = torch.zeros(self.N, dtype=torch.bool)
@@ -378,19 +499,15 @@ class TrackingEnv(EnvBase):
         self.ep_len += 1
         self.steps_done += 1
         self._read_state(None)
-        reward = torch.zeros(self.N)
-        dt = self.control_dt if self.cfg.env.reward_dt_scale else 1.0
-        for term in self.cfg.rewards:
-            reward += term.weight * dt * T.REWARDS[term.term](self, **term.params)
-        terminated = failed | ~torch.isfinite(self.s.q).all(-1) | ~torch.isfinite(self.s.root_pos).all(-1)
-        for term in self.cfg.terminations:
-            terminated |= T.TERMINATIONS[term.term](self, **term.params)
+        reward = self._rewards()
+        terminated = self._terminations(failed)
         truncated = ((self.t >= self.library.lengths[self.clip] - 1) | (self.ep_len >= self.max_steps)) & ~terminated
-        self.sampler.update(self.clip, self.t, terminated, terminated | truncated)
-        obs = self._observations()
-        reward = torch.nan_to_num(reward, nan=0.0, posinf=0.0, neginf=0.0)
-        obs = {k: torch.nan_to_num(v, nan=0.0, posinf=0.0, neginf=0.0) for k, v in obs.items()}
-        done = (terminated | truncated).unsqueeze(-1)
+        done = terminated | truncated
+        if bool(done.any()):
+            self.sampler.update(self.clip, self.t, terminated, done)
+        obs = self._observations(finite=True)
+        reward = torch.nan_to_num_(reward, nan=0.0, posinf=0.0, neginf=0.0)
+        done = done.unsqueeze(-1)
         return TensorDict({**obs, "reward": reward.unsqueeze(-1), "done": done, "terminated": terminated.unsqueeze(-1),
                            "truncated": truncated.unsqueeze(-1)}, batch_size=self.batch_size)
 

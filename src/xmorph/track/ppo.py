@@ -81,14 +81,28 @@ class CriticNet(nn.Module):
 
 
 def make_env(cfg, clips=None, num_envs=None, seed=0, steps_done=0):
-    """The training env: TrackingEnv + RewardSum + StepCounter."""
+    """The training env: TrackingEnv + RewardSum + StepCounter, stepped on the env's torch threads."""
     from torchrl.envs import Compose, RewardSum, StepCounter, TransformedEnv
 
-    from xmorph.track.env import TrackingEnv
+    from xmorph.track.env import TrackingEnv, _torch_threads
+
+    class _Env(TransformedEnv):
+        # TorchRL's bookkeeping of the wrapper (the partial-reset merge, the transforms) on the env's threads too
+        def step(self, tensordict):
+            with _torch_threads(cfg.env.torch_threads):
+                return super().step(tensordict)
+
+        def reset(self, tensordict=None, **kwargs):
+            with _torch_threads(cfg.env.torch_threads):
+                return super().reset(tensordict, **kwargs)
+
+        def step_and_maybe_reset(self, tensordict):
+            with _torch_threads(cfg.env.torch_threads):
+                return super().step_and_maybe_reset(tensordict)
 
     base = TrackingEnv(cfg, clips=clips, num_envs=num_envs, seed=seed)
     base.steps_done = steps_done
-    return TransformedEnv(base, Compose(RewardSum(), StepCounter()))
+    return _Env(base, Compose(RewardSum(), StepCounter()))
 
 
 def make_agent(cfg, obs_dim: int, priv_dim: int, action_spec):
@@ -107,7 +121,17 @@ def make_agent(cfg, obs_dim: int, priv_dim: int, action_spec):
 
 def train_teacher(cfg, out_dir: str | Path, iterations: int | None = None, resume: bool = False, clips=None,
                   wandb_mode: str = "disabled", progress: bool = True, log=print) -> dict:
-    """Train the privileged teacher; returns a summary. Writes ``out_dir/{checkpoint.pt, history.jsonl}``."""
+    """Train the privileged teacher; returns a summary. Writes ``out_dir/{checkpoint.pt, history.jsonl}``.
+
+    ``ppo.threads`` > 0 runs it all on that many torch threads (intra-op threading of these small networks
+    and tensors on a loaded 2-core CPU is several times *slower* than one thread)."""
+    from xmorph.track.env import _torch_threads
+
+    with _torch_threads(cfg.ppo.threads):
+        return _train_teacher(cfg, out_dir, iterations, resume, clips, wandb_mode, progress, log)
+
+
+def _train_teacher(cfg, out_dir, iterations, resume, clips, wandb_mode, progress, log) -> dict:
     from torchrl.collectors import Collector
     from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
     from torchrl.data.replay_buffers.samplers import SamplerWithoutReplacement

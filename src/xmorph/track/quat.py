@@ -62,3 +62,12 @@ def matrix6d(q: torch.Tensor) -> torch.Tensor:
     ex[..., 0] = 1.0
     ey[..., 1] = 1.0
     return torch.cat([rotate(q, ex), rotate(q, ey)], dim=-1)
+
+
+def matrix(q: torch.Tensor) -> torch.Tensor:
+    """Rotation matrix R(q) [..., 3, 3] of unit quaternions (w,x,y,z). ``R.T v`` = ``v @ R`` (row vectors)."""
+    w, x, y, z = q.unbind(-1)
+    xx, yy, zz, xy, xz, yz, wx, wy, wz = x * x, y * y, z * z, x * y, x * z, y * z, w * x, w * y, w * z
+    return torch.stack([1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy),
+                        2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx),
+                        2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)], dim=-1).reshape(q.shape[:-1] + (3, 3))

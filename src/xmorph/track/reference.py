@@ -22,7 +22,7 @@ from xmorph.motion.resample import resample
 from xmorph.track import quat
 
 KEYS = ("joint_pos", "joint_vel", "root_pos", "root_quat", "lin_vel_w", "ang_vel_w", "lin_vel_b", "ang_vel_b",
-        "gravity_b", "points_w", "points_h", "contact")
+        "gravity_b", "points_w", "points_h", "contact", "root_rot2")
 
 
 class ReferenceLibrary:
@@ -61,7 +61,18 @@ class ReferenceLibrary:
             parts["points_w"].append(pts)
             parts["points_h"].append(quat.rotate_inv(yq, rel))
             parts["contact"].append(pts[:, : len(spec.feet), 2] < contact_height)
+            parts["root_rot2"].append(quat.matrix(r)[..., :2])                  # first two columns of R [T, 3, 2]
         self.data = {k: torch.cat(v, 0).float() if k != "contact" else torch.cat(v, 0) for k, v in parts.items()}
+        # one packed float32 row per frame: a world's whole reference frame is one row gather (``rows``)
+        self.layout: dict[str, tuple[int, int, tuple[int, ...]]] = {}
+        cols, at = [], 0
+        for k in KEYS:
+            x = self.data[k]
+            width = int(np.prod(x.shape[1:])) if x.dim() > 1 else 1
+            self.layout[k] = (at, at + width, tuple(x.shape[1:]))
+            cols.append(x.float().reshape(x.shape[0], width))
+            at += width
+        self.table = torch.cat(cols, 1).contiguous()
         self.lengths = torch.tensor(lengths)
         self.offsets = torch.cat([torch.zeros(1, dtype=torch.long), self.lengths.cumsum(0)[:-1]])
         self.clip_of_frame = torch.repeat_interleave(torch.arange(len(clips)), self.lengths)
@@ -73,6 +84,13 @@ class ReferenceLibrary:
     @property
     def num_frames(self) -> int:
         return int(self.lengths.sum())
+
+    def field(self, rows: torch.Tensor, key: str) -> torch.Tensor:
+        """``key`` of packed ``rows`` [..., D] (gathered from :attr:`table`) as [..., *shape] (a view)."""
+        a, b, shape = self.layout[key]
+        x = rows[..., a:b]
+        x = x.view(x.shape[:-1] + shape) if shape != (b - a,) else x
+        return x > 0.5 if key == "contact" else x
 
     def index(self, clip: torch.Tensor, t: torch.Tensor, offset: int = 0) -> torch.Tensor:
         """Flat frame index of ``t + offset`` in ``clip`` (per world), clamped to the clip."""
@@ -200,9 +218,8 @@ def load_references(cfg, spec, fps: float) -> tuple[list[MotionClip], list[Motio
                 clips.append(synthetic_clip(spec, kind, cfg.clip_s, fps, speed_scale=0.8 + 0.2 * i, seed=cfg.seed + i,
                                             name=f"{kind}_{i}"))
     elif cfg.source == "synth":
-        from xmorph.motion import synth  # noqa: F401  (the synthesized library, when present)
-
-        raise NotImplementedError("references.source: synth — wire xmorph.motion.synth here when it lands")
+        clips = synth_references(spec, cfg)
+        return _split_by_behaviour(clips, cfg.held_out, cfg.seed)
     else:
         folder = Path(cfg.source)
         files = sorted(folder.glob("*.npz"))
@@ -216,4 +233,90 @@ def load_references(cfg, spec, fps: float) -> tuple[list[MotionClip], list[Motio
     order = rng.permutation(len(clips))
     held = [clips[i] for i in sorted(order[:n_held])]
     train = [clips[i] for i in sorted(order[n_held:])]
+    return train or clips, held
+
+
+# ----------------------------------------------------------------------------------------- synthesized references
+LOCOMOTION = ("trot", "walk", "tripod", "turn_in_place", "side_step", "start_stop", "stand")
+
+
+_SYNTH_CACHE: dict = {}
+
+
+def synth_references(spec, cfg) -> list[MotionClip]:
+    """:func:`synthesize_references`, memoised in-process (envs for training, evaluation and students share it)."""
+    key = (spec.name, str(getattr(spec, "file", "")), tuple(cfg.behaviours), float(cfg.minutes), float(cfg.clip_s),
+           tuple(float(v) for v in cfg.speed), int(cfg.seed))
+    if key not in _SYNTH_CACHE:
+        _SYNTH_CACHE[key] = synthesize_references(spec, cfg)
+    return list(_SYNTH_CACHE[key])
+
+
+def synthesize_references(spec, cfg) -> list[MotionClip]:
+    """Clips of ``cfg.behaviours`` from :mod:`xmorph.motion.synth` (kinematically clean: feet in stance do not
+    slip), ``cfg.minutes`` in all, ``cfg.clip_s`` seconds each, behaviours round-robin with randomised commands
+    (gait speed ∈ ``cfg.speed`` × the gait's limit, some with a yaw rate or a lateral component; turn and side-step
+    directions both ways). Deterministic by ``cfg.seed``; labels in ``clip.meta['label']``."""
+    from xmorph.errors import XMorphError
+    from xmorph.motion.synth import BEHAVIOURS, available_behaviours, synthesize
+    from xmorph.motion.synth.behaviours import default_gait
+    from xmorph.motion.synth.morphology import analyse
+    from xmorph.motion.synth.plan import max_speed
+
+    avail = available_behaviours(spec)
+    names = list(cfg.behaviours) or [b for b in LOCOMOTION if avail.get(b, "unknown") is None]
+    can = [n for n, r in avail.items() if r is None]
+    for b in names:
+        if b not in avail:
+            raise XMorphError(f"references.behaviours: unknown behaviour {b!r} — {spec.name} can do: {', '.join(can)}")
+        if avail[b] is not None:
+            raise XMorphError(f"references.behaviours: {spec.name} cannot do {b!r} ({avail[b]}) — it can do: {', '.join(can)}")
+    if not names:
+        raise XMorphError(f"references.source synth: {spec.name} has no locomotion behaviour; it can do: {', '.join(can)}")
+    clip_s = float(min(600.0, max(1.5, cfg.clip_s)))
+    n_clips = max(len(names), int(math.ceil(cfg.minutes * 60.0 / clip_s)))
+    morph = analyse(spec)
+    rng = np.random.default_rng(cfg.seed)
+    lo, hi = (float(cfg.speed[0]), float(cfg.speed[1])) if len(cfg.speed) == 2 else (0.2, 0.7)
+    base_gait = default_gait(morph)
+    clips = []
+    for i in range(n_clips):
+        name = names[i % len(names)]
+        b = BEHAVIOURS[name]
+        p: dict = {}
+        if "gait" in b.tags and "speed" in b.params:
+            p["speed"] = float(rng.uniform(lo, hi) * max_speed(morph, name, 0))
+            u = rng.random()
+            if u < 0.3 and "yaw_rate" in b.params:
+                p["yaw_rate"] = float(rng.uniform(0.1, 0.5) * min(1.2, max_speed(morph, name, 2)) * rng.choice([-1, 1]))
+            elif u < 0.45 and "lateral" in b.params:
+                p["lateral"] = float(rng.uniform(0.1, 0.3) * max_speed(morph, name, 1) * rng.choice([-1, 1]))
+        elif name == "turn_in_place":
+            p["yaw_rate"] = float(rng.uniform(0.3, 0.8) * min(1.2, max_speed(morph, base_gait, 2)) * rng.choice([-1, 1]))
+        elif name == "side_step":
+            p["speed"] = float(rng.uniform(lo, hi) * max_speed(morph, base_gait, 1) * rng.choice([-1, 1]))
+        elif name == "start_stop":
+            p["speed"] = float(rng.uniform(lo, hi) * max_speed(morph, base_gait, 0))
+        res = synthesize(spec, name, seconds=clip_s, params=p, seed=int(rng.integers(2**31)), clip_name=f"{name}_{i}")
+        clip = res.clip
+        clip.meta.setdefault("behaviour", name)
+        clips.append(clip)
+    return clips
+
+
+def _split_by_behaviour(clips: list[MotionClip], held_out: float, seed: int) -> tuple[list[MotionClip], list[MotionClip]]:
+    """(train, held-out), held out per behaviour (each behaviour with ≥ 2 clips keeps one for training and, with
+    ``held_out`` > 0, gives at least one to the held-out set)."""
+    groups: dict[str, list[int]] = {}
+    for i, c in enumerate(clips):
+        groups.setdefault(str(c.meta.get("behaviour", "")), []).append(i)
+    rng = np.random.default_rng(seed)
+    held_ids: set[int] = set()
+    for ids in groups.values():
+        k = int(math.floor(len(ids) * held_out))
+        if held_out > 0 and len(ids) >= 2:
+            k = min(max(k, 1), len(ids) - 1)
+        held_ids.update(int(j) for j in rng.permutation(ids)[:k])
+    train = [c for i, c in enumerate(clips) if i not in held_ids]
+    held = [c for i, c in enumerate(clips) if i in held_ids]
     return train or clips, held

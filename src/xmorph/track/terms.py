@@ -17,8 +17,6 @@ from typing import Callable
 
 import torch
 
-from xmorph.track import quat
-
 OBSERVATIONS: dict[str, Callable] = {}
 REWARDS: dict[str, Callable] = {}
 TERMINATIONS: dict[str, Callable] = {}
@@ -94,8 +92,8 @@ def ref_base_ang_vel(env, offsets=(0, 1)) -> torch.Tensor:
 @observation
 def ref_base_orientation(env, offsets=(0, 1)) -> torch.Tensor:
     """Reference base orientation relative to the robot's: 6-D code of R_robotᵀ R_ref at offsets H."""
-    inv = quat.conj(env.s.root_quat)
-    return torch.cat([quat.matrix6d(quat.mul(inv, env.ref("root_quat", k))) for k in _offsets(offsets)], dim=-1)
+    rt = env.s.root_rot.transpose(1, 2)
+    return torch.cat([(rt @ env.ref("root_rot2", k)).transpose(1, 2).flatten(1) for k in _offsets(offsets)], dim=-1)
 
 
 @observation
@@ -113,7 +111,7 @@ def ref_points(env, offsets=(0, 1)) -> torch.Tensor:
 def body_pos(env) -> torch.Tensor:
     """(privileged) All body positions relative to the root, in the base frame (m)."""
     rel = env.s.body_pos_w - env.s.root_pos.unsqueeze(1)
-    return quat.rotate_inv(env.s.root_quat.unsqueeze(1).expand(-1, rel.shape[1], -1), rel).flatten(1)
+    return (rel @ env.s.root_rot).flatten(1)
 
 
 @observation
@@ -131,7 +129,7 @@ def obs_base_height_error(env) -> torch.Tensor:
 @observation
 def root_pos_error(env) -> torch.Tensor:
     """(privileged) Reference root position relative to the robot's, base frame (m)."""
-    return quat.rotate_inv(env.s.root_quat, env.ref("root_pos") - env.s.root_pos)
+    return ((env.ref("root_pos") - env.s.root_pos).unsqueeze(1) @ env.s.root_rot).squeeze(1)
 
 
 @observation

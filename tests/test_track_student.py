@@ -1,0 +1,171 @@
+"""Student distillation (DAgger + DistillLoss), TorchScript export, tracking evaluation (Table 2) and the CLI."""
+
+import json
+
+import pytest
+import torch
+
+from xmorph.track.config import load_track_config
+
+TINY = {"env": {"num_envs": 6, "threads": 1},
+        "references": {"source": "synthetic", "kinds": ["walk", "trot", "turn"], "clips_per_kind": 1, "clip_s": 2.0,
+                       "held_out": 0.0},
+        "ppo": {"steps_per_env": 4, "hidden": [32, 32], "epochs": 1, "minibatches": 2, "save_every": 1},
+        "student": {"steps_per_env": 4, "hidden": [32, 32], "epochs": 1, "minibatches": 2, "beta_iterations": 2,
+                    "history": 3, "save_every": 1}}
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    torch.set_num_threads(1)
+    from xmorph.track.ppo import train_teacher
+    from xmorph.track.student import train_student
+
+    root = tmp_path_factory.mktemp("track_student")
+    cfg = load_track_config("recipes/go2_locomotion.yaml", overrides=TINY)
+    train_teacher(cfg, root / "teacher", iterations=1, progress=False)
+    r = train_student(cfg, root / "teacher", root / "student", iterations=2, progress=False)
+    return {"root": root, "cfg": cfg, "student": r}
+
+
+def test_student_two_iterations_dagger_and_resume(runs):
+    from xmorph.track.student import train_student
+
+    root, r = runs["root"], runs["student"]
+    assert r["iterations"] == 2
+    rows = [json.loads(x) for x in (root / "student" / "history.jsonl").read_text().splitlines()]
+    assert [row["iteration"] for row in rows] == [1, 2]
+    assert rows[0]["beta"] == 1.0 and rows[0]["teacher_share"] == 1.0      # iteration 1: teacher rollouts only
+    assert rows[1]["beta"] == 0.5 and 0.0 < rows[1]["teacher_share"] < 1.0  # then mixed per world and step
+    assert all(row["loss_distill"] >= 0 and row["loss_distill"] == row["loss_distill"] for row in rows)
+    state = torch.load(root / "student" / "checkpoint.pt", weights_only=False)
+    assert state["kind"] == "student" and state["iteration"] == 2 and state["layout"]["history"] == 3
+    assert state["env"]["steps_done"] >= 8
+    r2 = train_student(runs["cfg"], root / "teacher", root / "student", iterations=3, resume=True, progress=False)
+    assert r2["iterations"] == 3 and r2["last"]["beta"] == 0.0 and r2["last"]["teacher_share"] == 0.0
+    assert len((root / "student" / "history.jsonl").read_text().splitlines()) == 3
+
+
+def test_layout_matches_the_env_observation(runs):
+    from xmorph.track.student import make_student_env
+
+    lay = json.loads((runs["root"] / "student" / "layout.json").read_text())
+    env, _ = make_student_env(runs["cfg"], lay, num_envs=2)
+    td = env.reset()
+    assert td["student_obs"].shape == (2, lay["input_dim"]) and lay["input_dim"] == 3 * lay["frame_dim"]
+    assert td["observation"].shape[-1] == lay["frame_dim"] == lay["terms"][-1]["stop"]
+    names = [t["name"] for t in lay["terms"]]
+    assert names[:2] == ["base_ang_vel", "projected_gravity"] and "ref_joint_pos" in names
+    assert len(lay["action"]["default_pose"]) == lay["num_actions"] == 12
+
+
+def test_student_observation_noise_history_and_partial_reset():
+    from tensordict import TensorDict
+
+    from xmorph.track.student import StudentObservation
+
+    tr = StudentObservation(torch.tensor([0.0, 0.5]), history=3, enabled=True, seed=0)
+    obs = torch.tensor([[1.0, 1.0], [2.0, 2.0]])
+    out = tr._reset(None, TensorDict({"observation": obs}, [2]))["student_obs"].view(2, 3, 2)
+    assert torch.equal(out[:, :, 0], obs[:, :1].expand(2, 3))                  # no noise on dim 0
+    assert ((out[:, :, 1] - obs[:, 1:]).abs() <= 0.5).all()                     # uniform noise ≤ amplitude
+    assert (out[0, 0] == out[0, 2]).all()                                       # the buffer holds the first frame
+    nxt = tr._call(TensorDict({"observation": obs + 10}, [2]))["student_obs"].view(2, 3, 2)
+    assert torch.equal(nxt[:, 2, 0], obs[:, 0] + 10) and torch.equal(nxt[:, :2, 0], out[:, 1:, 0])   # oldest first
+    mask = TensorDict({"_reset": torch.tensor([[True], [False]])}, [2])
+    again = tr._reset(mask, TensorDict({"observation": obs + 100}, [2]))["student_obs"].view(2, 3, 2)
+    assert torch.equal(again[0, :, 0], torch.full((3,), 101.0)) and torch.equal(again[1], nxt[1])
+
+
+def test_distill_loss_module():
+    from tensordict import TensorDict
+    from tensordict.nn import TensorDictModule
+
+    from xmorph.track.student import DistillLoss, StudentNet, student_module
+
+    net = StudentNet(4, 2, [8])
+    teacher = TensorDictModule(lambda o, p: torch.cat([o, p], -1)[:, :2] * 0 + 1.0, in_keys=["observation", "privileged"],
+                               out_keys=["teacher_action"])
+    loss = DistillLoss(student_module(net), teacher)
+    td = TensorDict({"student_obs": torch.randn(5, 4), "observation": torch.randn(5, 3), "privileged": torch.randn(5, 1)}, [5])
+    out = loss(td)
+    expected = (net(td["student_obs"]) - 1.0).square().sum(-1).mean()
+    assert torch.allclose(out["loss_distill"], expected) and "teacher_action" not in td.keys()
+    out["loss_distill"].backward()
+    assert net.net[-1].weight.grad is not None
+    td["teacher_action"] = net(td["student_obs"]).detach()                      # labels in the data are used as is
+    assert float(loss(td)["loss_distill"].detach()) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_export_torchscript_equals_library_model(runs, tmp_path):
+    from xmorph.track.export import export_student, load_exported
+    from xmorph.track.student import load_student, make_student_env
+
+    res = export_student(runs["root"] / "student", tmp_path / "deploy" / "go2_student.pt")
+    module, layout = load_exported(res["model"])
+    assert json.loads((tmp_path / "deploy" / "go2_student.layout.json").read_text()) == layout
+    net, state = load_student(runs["root"] / "student")
+    env, _ = make_student_env(state["cfg"], state["layout"], num_envs=3)
+    x = torch.cat([env.reset()["student_obs"], torch.randn(5, layout["input_dim"]) * 3])
+    with torch.no_grad():
+        assert torch.equal(module(x), net(x))
+    assert layout["format"]["model"] == "torchscript" and layout["input_dim"] == x.shape[-1]
+
+
+def test_eval_tracker_metrics_video_and_compare(runs, tmp_path):
+    from xmorph.spec import load_robot
+    from xmorph.track.evaluate import TABLE2, compare_trackers, evaluate_tracker
+    from xmorph.track.reference import synthetic_clip
+
+    spec = load_robot("go2")
+    refs = tmp_path / "refs"
+    refs.mkdir()
+    for kind in ("walk", "turn"):
+        synthetic_clip(spec, kind, seconds=1.5, fps=50.0, seed=5, name=f"held_{kind}").save(refs / f"{kind}.npz")
+    run = runs["root"] / "student"
+    r = evaluate_tracker(run, refs, video=tmp_path / "bw.gif", video_size=(96, 64))
+    assert r["kind"] == "student" and r["prior"] == 0.0 and len(r["clips"]) == 2
+    assert {row["clip"] for row in r["clips"]} == {"held_walk", "held_turn"}
+    for row in r["clips"]:
+        assert row["frames"] >= 2 and all(row[k] >= 0 for k in TABLE2)
+        assert row["fell"] or row["survived_s"] == pytest.approx(1.5, abs=0.03)
+    assert r["pooled"]["clips"] == 2 and all(r["pooled"][k] >= 0 for k in TABLE2)
+    assert (tmp_path / "bw.gif").stat().st_size > 0 and set(r["video"]["clips"]) == {"worst", "best"}
+    c = compare_trackers(run, run, refs, randomise=True)                         # same tracker: 0 % improvement
+    assert c["table"]["joint_mae"]["improvement_pct"] == pytest.approx(0.0, abs=1e-9)
+    assert c["table"]["joint_mae"]["paper_improvement_pct"] == 17.4 and "goal_met" in c["table"]["foot_slip"]
+
+
+def test_cli(runs, tmp_path, capsys):
+    from xmorph.cli import build_parser, main
+    from xmorph.commands import track
+
+    a = build_parser().parse_args(["train", "tracker", "--stage", "student", "--teacher", "runs/t", "--recipe", "go2_locomotion"])
+    assert a.func is track.cmd_train_tracker and a.teacher == "runs/t"
+    assert main(["train", "tracker", "--stage", "student", "--recipe", "go2_locomotion"]) == 1   # no --teacher
+    assert "needs --teacher" in capsys.readouterr().err
+    assert main(["eval", "tracker", "--policy", str(runs["root"] / "student"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["kind"] == "student" and out["pooled"]["clips"] == 3     # walk, trot, turn: the tiny recipe holds none out
+
+
+def test_student_config_errors():
+    from xmorph.errors import SpecError
+    from xmorph.track.config import track_config
+
+    base = {"robot": "go2", "observations": {"policy": {"projected_gravity": None}}}
+    assert track_config(base).student.history == 1
+    with pytest.raises(SpecError, match="track.student.histroy.*history"):
+        track_config({**base, "student": {"histroy": 5}}, "r.yaml")
+    with pytest.raises(SpecError, match="history"):
+        track_config({**base, "student": {"history": 0}}, "r.yaml")
+
+
+def test_old_checkpoint_configs_get_new_fields():
+    from xmorph.track.student import _upgrade
+
+    cfg = load_track_config("recipes/go2_locomotion.yaml", overrides=TINY)
+    del cfg.student.__dict__["buffer_iterations"]
+    del cfg.__dict__["student"]
+    cfg = _upgrade(cfg)
+    assert cfg.student.buffer_iterations == 4 and cfg.student.history == 1
