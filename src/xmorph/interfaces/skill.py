@@ -95,7 +95,9 @@ class LabelRetriever:
 def text_to_reference(text: str, run: str | Path, source: MotionSource | None = None) -> dict:
     """Text → G1 clip → raw and corrected robot references, with the checkpoints of pipeline run ``run``.
 
-    Returns ``{"source": clip, "raw": clip, "corrected": clip, "choice": {...}}``.
+    Returns ``{"source": clip, "raw": clip, "corrected": clip, "choice": {...}}``, plus ``"tracked"`` (the
+    robot's executed motion in MuJoCo) and ``"tracking"`` (its Table 2 metrics, falls) when the run has a
+    trained student tracker.
     """
     from xmorph.correct.train import correct_clip
     from xmorph.retarget.infer import retarget_clip
@@ -111,4 +113,13 @@ def text_to_reference(text: str, run: str | Path, source: MotionSource | None = 
     corrected = correct_clip(ckpt, raw, task.target)
     for clip in (raw, corrected):
         clip.meta["label"] = choice.get("chosen", text)
-    return {"source": g1, "raw": raw, "corrected": corrected, "choice": choice}
+    result = {"source": g1, "raw": raw, "corrected": corrected, "choice": choice}
+    student = dirs.get("track_student")
+    if student is not None and (student / "checkpoint.pt").is_file():
+        from xmorph.track.evaluate import load_policy, rollout, score
+
+        corrected.name = corrected.name or "skill"
+        runs = rollout(load_policy(student), [corrected])
+        result["tracked"] = runs[0].executed
+        result["tracking"] = score(runs, task.target)["pooled"]
+    return result
