@@ -1,4 +1,6 @@
-"""The ``xmorph`` command line. Measuring commands print a table, or one JSON object with ``--json``.
+"""The xmorph command line: robot/task specs → motion → retarget → correct → track.
+
+Measuring commands print a table, or one JSON object with ``--json``.
 
 Exit codes: 0 success, 1 a user error (bad spec, file or argument) reported in one paragraph.
 Each command group lives in ``xmorph.commands.<group>`` and adds itself with ``register(subparsers)``.
