@@ -74,11 +74,11 @@ def run_pipeline(recipe_name: str, profile: str | None = None, out: str | Path |
             shutil.rmtree(dirs[stage.name])  # --from: start this stage afresh; later stages re-key by hash
         if done_file.is_file():
             results[stage.name] = json.loads(done_file.read_text())
-            log(f"[cached] {stage.name} ({dirs[stage.name].name})")
+            log(f"cached: {stage.name} ({dirs[stage.name].name})")
             continue
         resume = dirs[stage.name].exists()
         dirs[stage.name].mkdir(parents=True, exist_ok=True)
-        log(f"[{'resume' if resume else 'run'}] {stage.name}: {stage.help}")
+        log(f"{'resume' if resume else 'run'}: {stage.name}: {stage.help}")
         start = time.perf_counter()
         ctx = StageContext(recipe=recipe, out=dirs[stage.name], inputs={n: dirs[n] for n in stage.needs},
                            resume=resume, progress=progress)
