@@ -109,8 +109,7 @@ def text_to_reference(text: str, run: str | Path, source: MotionSource | None = 
     g1, choice = source.generate(text)
     task = load_task(report["task"])
     raw = retarget_clip(dirs["retarget_train"] / "best.pt", g1)
-    ckpt = dirs["correct_train"] / ("best.pt" if (dirs["correct_train"] / "best.pt").is_file() else "last.pt")
-    corrected = correct_clip(ckpt, raw, task.target)
+    corrected = correct_clip(dirs["correct_train"], raw, task.target)  # the run dir: best.pt, else last.pt
     for clip in (raw, corrected):
         clip.meta["label"] = choice.get("chosen", text)
     result = {"source": g1, "raw": raw, "corrected": corrected, "choice": choice}

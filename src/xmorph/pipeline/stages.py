@@ -120,14 +120,14 @@ def run_correct_train(ctx: StageContext) -> dict:
 def run_correct(ctx: StageContext) -> dict:
     """Correct every raw reference; also writes (source, corrected) pairs for the causal student."""
     from xmorph.causal.data import Pair, save_pairs
-    from xmorph.correct.train import correct_clip
+    from xmorph.correct.train import correct_clip, load_corrector
     from xmorph.motion.clip import MotionClip
 
-    raw_dir, ckpt = ctx.inputs["retarget"], ctx.inputs["correct_train"]
-    best = ckpt / "best.pt" if (ckpt / "best.pt").is_file() else ckpt / "last.pt"
+    raw_dir = ctx.inputs["retarget"]
+    corrector = load_corrector(ctx.inputs["correct_train"], ctx.task.target)  # best.pt, else last.pt; loaded once
     corrected, pairs = [], []
     for raw in _clips(raw_dir / "raw"):
-        fixed = correct_clip(best, raw, ctx.task.target)
+        fixed = correct_clip(corrector, raw, ctx.task.target)
         fixed.name = raw.name
         corrected.append(fixed)
         pairs.append(Pair(raw.name, MotionClip.load(raw_dir / "source" / f"{raw.name}.npz"), fixed))
