@@ -39,8 +39,8 @@ GRAVITY = torch.tensor([0.0, 0.0, -1.0])
 class _TrackingSpec:
     """The robot spec with the tracker's gain overrides and contact sensors added to its MJCF."""
 
-    def __init__(self, spec, kp, kd, feet_bodies: list[str], bad_bodies: list[str]):
-        self._spec, self._feet, self._bad = spec, feet_bodies, bad_bodies
+    def __init__(self, spec, kp, kd, feet_bodies: list[str], bad_bodies: list[str], scene=None):
+        self._spec, self._feet, self._bad, self._scene = spec, feet_bodies, bad_bodies, scene
         n = spec.num_joints
         self.kp = spec.kp if kp is None else np.full(n, float(kp))
         self.kd = spec.kd if kd is None else np.full(n, float(kd))
@@ -53,6 +53,8 @@ class _TrackingSpec:
         for i, b in enumerate(self._feet + self._bad):
             root.sensor.add("contact", name=f"xm_contact_{i}", body1=root.find("body", b), data="found force",
                             reduce="netforce")
+        if self._scene is not None:
+            self._scene(root)
         return root
 
 
@@ -129,8 +131,11 @@ class TrackingEnv(EnvBase):
     batch_locked = True
 
     def __init__(self, cfg: TrackConfig, clips=None, num_envs: int | None = None, seed: int = 0, device: str = "cpu"):
+        from xmorph.plugins import load_env_plugins
         from xmorph.sim.model import build_model
         from xmorph.spec import load_robot
+
+        load_env_plugins()  # user terms, in spawned collector workers too (xmorph.plugins)
 
         n_env = int(num_envs or cfg.env.num_envs)
         super().__init__(device=device, batch_size=torch.Size([n_env]))
@@ -146,7 +151,7 @@ class TrackingEnv(EnvBase):
             feet_bodies.append(robot.body(robot.site_bodyid[robot.site(f).id]).name if _has(robot, "site", f) else f)
         bad = [b for b in body_names if b != "world" and any(re.fullmatch(p, b) for p in cfg.env.undesired_contact_bodies)]
         self.feet_bodies, self.bad_bodies = feet_bodies, bad
-        tspec = _TrackingSpec(spec, cfg.env.kp, cfg.env.kd, feet_bodies, bad)
+        tspec = _TrackingSpec(spec, cfg.env.kp, cfg.env.kd, feet_bodies, bad, scene=self.build_scene)
         self.robot = build_model(tspec)
         m = self.robot.model
         self.model = m
@@ -289,6 +294,13 @@ class TrackingEnv(EnvBase):
             self._joint_sel[key] = torch.tensor(sorted(set(self.spec.joint_index(names))))
         return self._joint_sel[key]
 
+    # ------------------------------------------------------------------ scene hooks (task environments)
+    def build_scene(self, root) -> None:
+        """Add objects to the robot's MJCF ``root`` (a dm_control.mjcf RootElement) before it compiles; none here."""
+
+    def place_scene(self, ids: np.ndarray) -> None:
+        """Place the scene's objects in the reset worlds ``ids`` (before ``forward``); nothing here."""
+
     # ------------------------------------------------------------------ state
     def _read_state(self, reset: torch.Tensor | None) -> None:
         """Refresh ``self.s`` from the batch; ``reset`` [N] bool marks worlds whose history restarts (``None``
@@ -378,6 +390,7 @@ class TrackingEnv(EnvBase):
         self._ctrl[np.ix_(ids, self.act_index)] = q.double().numpy()
         if self.randomizer is not None:
             self.randomizer.on_reset(ids)
+        self.place_scene(ids)
         self.batch.forward(ids)
 
     def _full_reset(self) -> None:

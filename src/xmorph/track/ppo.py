@@ -120,18 +120,24 @@ def make_agent(cfg, obs_dim: int, priv_dim: int, action_spec):
 
 
 def train_teacher(cfg, out_dir: str | Path, iterations: int | None = None, resume: bool = False, clips=None,
-                  wandb_mode: str = "disabled", progress: bool = True, log=print) -> dict:
+                  wandb_mode: str = "disabled", progress: bool = True, log=print, env_fn=None, init_actor=None,
+                  row_fn=None) -> dict:
     """Train the privileged teacher; returns a summary. Writes ``out_dir/{checkpoint.pt, history.jsonl}``.
 
     ``ppo.threads`` > 0 runs it all on that many torch threads (intra-op threading of these small networks
-    and tensors on a loaded 2-core CPU is several times *slower* than one thread)."""
+    and tensors on a loaded 2-core CPU is several times *slower* than one thread).
+    Task training (``xmorph.downstream``) reuses this loop: ``env_fn`` replaces :func:`make_env` (same
+    arguments), ``init_actor`` is a checkpoint whose actor (and observation normaliser) starts a fresh run
+    (warm start), ``row_fn(data, env)`` adds fields to each history row."""
     from xmorph.track.env import _torch_threads
 
     with _torch_threads(cfg.ppo.threads):
-        return _train_teacher(cfg, out_dir, iterations, resume, clips, wandb_mode, progress, log)
+        return _train_teacher(cfg, out_dir, iterations, resume, clips, wandb_mode, progress, log, env_fn or make_env,
+                              init_actor, row_fn)
 
 
-def _train_teacher(cfg, out_dir, iterations, resume, clips, wandb_mode, progress, log) -> dict:
+def _train_teacher(cfg, out_dir, iterations, resume, clips, wandb_mode, progress, log, make_env, init_actor,
+                   row_fn) -> dict:
     from torchrl.collectors import Collector
     from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
     from torchrl.data.replay_buffers.samplers import SamplerWithoutReplacement
@@ -161,6 +167,8 @@ def _train_teacher(cfg, out_dir, iterations, resume, clips, wandb_mode, progress
         actor.load_state_dict(state["actor"])
         critic.load_state_dict(state["critic"])
         optim.load_state_dict(state["optim"])
+    elif init_actor is not None:
+        actor.load_state_dict(torch.load(init_actor, weights_only=False)["actor"])
     frames = per * k * p.steps_per_env
     if k == 1:
         collector = Collector(env, actor, frames_per_batch=frames, total_frames=-1, auto_register_policy_transforms=False)
@@ -199,6 +207,8 @@ def _train_teacher(cfg, out_dir, iterations, resume, clips, wandb_mode, progress
         collector.update_policy_weights_()
         it += 1
         row = _stats(data, it, env, time.time() - started, losses)
+        if row_fn is not None:
+            row.update(row_fn(data, env))
         with hist.open("a") as fh:
             fh.write(json.dumps(row) + "\n")
         if run is not None:
