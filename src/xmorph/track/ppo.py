@@ -80,8 +80,9 @@ class CriticNet(nn.Module):
         return self.net(self.norm(torch.cat([obs, priv], -1)))
 
 
-def make_env(cfg, clips=None, num_envs=None, seed=0, steps_done=0):
-    """The training env: TrackingEnv + RewardSum + StepCounter, stepped on the env's torch threads."""
+def make_env(cfg, clips=None, num_envs=None, seed=0, steps_done=0, env_cls=None):
+    """The training env: TrackingEnv (or ``env_cls``, called like it) + RewardSum + StepCounter, stepped on the
+    env's torch threads."""
     from torchrl.envs import Compose, RewardSum, StepCounter, TransformedEnv
 
     from xmorph.track.env import TrackingEnv, _torch_threads
@@ -100,7 +101,7 @@ def make_env(cfg, clips=None, num_envs=None, seed=0, steps_done=0):
             with _torch_threads(cfg.env.torch_threads):
                 return super().step_and_maybe_reset(tensordict)
 
-    base = TrackingEnv(cfg, clips=clips, num_envs=num_envs, seed=seed)
+    base = (env_cls or TrackingEnv)(cfg, clips=clips, num_envs=num_envs, seed=seed)
     base.steps_done = steps_done
     return _Env(base, Compose(RewardSum(), StepCounter()))
 
