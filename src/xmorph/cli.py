@@ -17,7 +17,7 @@ from xmorph.commands.output import errors
 from xmorph.errors import SpecErrors, XMorphError
 
 COMMAND_MODULES = ["spec", "motion", "library", "metrics", "render", "train", "retarget", "correct", "eval", "causal",
-                   "run", "skill", "bench", "demo"]
+                   "run", "skill", "bench", "demo", "teleop"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -111,8 +111,9 @@ class StreamStats:
 
 def replay(frames: list[Frame], endpoint: str, rate: float = 30.0, encoding: str = "binary", *,
            wait_s: float = 5.0, publisher: Publisher | None = None, duration_s: float | None = None,
-           loop: bool = False) -> StreamStats:
-    """Publish ``frames`` at ``rate`` Hz (0 = as fast as possible) after a subscriber joins (or ``wait_s``)."""
+           loop: bool = False, stop=None) -> StreamStats:
+    """Publish ``frames`` at ``rate`` Hz (0 = as fast as possible) after a subscriber joins (or ``wait_s``);
+    ``stop`` (a ``threading.Event``) ends it early when set."""
     pub = publisher or Publisher(endpoint, SOURCE_TOPIC, encoding)
     stats = StreamStats()
     try:
@@ -121,6 +122,8 @@ def replay(frames: list[Frame], endpoint: str, rate: float = 30.0, encoding: str
         period = 1.0 / rate if rate > 0 else 0.0
         i = 0
         while i < len(frames) or loop:
+            if stop is not None and stop.is_set():
+                break
             if duration_s is not None and time.perf_counter() - start >= duration_s:
                 break
             frame = frames[i % len(frames)]

@@ -261,6 +261,16 @@ class TrackingEnv(EnvBase):
     def _invalidate_refs(self) -> None:
         self._ref_cache, self._ref_rows, self._ref_base = {}, {}, None
 
+    def set_reference_window(self, library: ReferenceLibrary, t: int = 0) -> None:
+        """Live streaming (``xmorph teleop``): every world tracks clip 0 of ``library`` (a short window of the
+        stream) from its frame ``t``, so the next step's terms read frames ``t + 1 + offset``; the episode
+        clock restarts (no timeout truncation)."""
+        self.library = library
+        self.clip.zero_()
+        self.t.fill_(int(t))
+        self.ep_len.zero_()
+        self._invalidate_refs()
+
     @property
     def prior_scale(self) -> float:
         """APEX λ: the recipe schedule at PPO iteration ``steps_done // ppo.steps_per_env``, unless overridden
