@@ -176,14 +176,19 @@ def test_teleop_replays_a_clip_over_zmq_in_real_time(artifacts):
     assert events[0] == "start" and events[-1] == "stop" and "stand" in events   # the clip's end: hold, stand, stop
 
 
-def test_teleop_command_survives_a_stalling_source(artifacts, capsys):
+def test_teleop_command_survives_a_stalling_source(artifacts, capsys, tmp_path):
     from xmorph.cli import main
+    from xmorph.motion.clip import MotionClip
 
     code = main(["teleop", "--robot", "go2", "--source", f"replay:{artifacts['clip']}", "--causal",
                  str(artifacts["causal"]), "--student", str(artifacts["student"]), "--stall", "1.0:1.0", "--hold", "0.2",
-                 "--blend", "0.3", "--skip-start", "0.3", "--skip-end", "0.2", "--json"])
+                 "--blend", "0.3", "--skip-start", "0.3", "--skip-end", "0.2", "--save", str(tmp_path), "--json"])
     assert code == 0
     result = json.loads(capsys.readouterr().out)
+    reference = MotionClip.load(tmp_path / "reference.npz")
+    assert len(reference) == len(MotionClip.load(tmp_path / "executed.npz")) == result["ticks"]
+    spec = load_robot("go2")       # during the stall the reference reached the standing pose
+    assert np.abs(reference.joint_pos.numpy() - spec.default_pose).max(-1).min() < 1e-6
     events = [e["event"] for e in result["events"] if e["event"] != "fall"]
     assert events[:4] == ["start", "hold", "stand", "resume"] and events[-1] == "stop", events
     assert result["falls"] and sum(e["event"] == "fall" for e in result["events"]) == len(result["falls"])

@@ -75,7 +75,13 @@ def cmd_teleop(args) -> int:
     result = teleop(retargeter, policy, source, cfg, viewer=args.viewer)
     if args.video:
         result["video"] = write_video(result, args.video, progress=not args.json)
-    result.pop("clips")
+    executed, reference = result.pop("clips")
+    if args.save:
+        from pathlib import Path
+
+        out = Path(args.save)
+        result["saved"] = {"executed": str(executed.save(out / "executed.npz")),
+                           "reference": str(reference.save(out / "reference.npz"))}
     result |= {"source": args.source, "causal": str(args.causal), "student": str(args.student),
                "policy_file": "student.pt (TorchScript)" if args.torchscript else "in-library StudentNet"}
     emit(result, args.json)
@@ -113,5 +119,7 @@ def register(sub) -> None:
     p.add_argument("--encoding", choices=["binary", "json"], default="binary", help="replay encoding")
     p.add_argument("--video", help="write the executed motion with the reference ghost to this .mp4/.gif")
     p.add_argument("--viewer", action="store_true", help="open a live mujoco.viewer window")
+    p.add_argument("--save", metavar="DIR", help="write DIR/executed.npz and DIR/reference.npz (the reference stream "
+                                                 "at the control rate: `xmorph eval tracker --refs` tracks it offline)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_teleop)
