@@ -90,18 +90,23 @@ def test_determinism_by_seed(cfg):
     assert not torch.equal(a, c)
 
 
-def test_apex_prior_drives_targets_toward_reference(env):
+def test_apex_prior_is_evaluated_by_the_servos(env):
+    """λ = 1: τ = Kp(q0 + s·a − q) + Kp(q̂ − q) = 2Kp((q0 + s·a + q̂)/2 − q); λ = 0 restores the servos."""
     env.reset()
     env.prior_override = 1.0
     try:
         td = env.reset()
-        q, q_next = env.s.q.clone(), env.ref("joint_pos", 1).clone()
+        q_next = env.ref("joint_pos", 1).clone()
         td["action"] = torch.zeros(4, 12)
         env.step(td)
         ctrl = torch.from_numpy(env._ctrl[:, env.act_index]).float()
-        lo, hi = env.joint_limits[:, 0], env.joint_limits[:, 1]
-        expect = torch.minimum(torch.maximum(env.default_pose + (q_next - q), lo), hi)
-        assert torch.allclose(torch.minimum(torch.maximum(ctrl, lo), hi), expect, atol=1e-5)
+        assert torch.allclose(ctrl, (env.default_pose + q_next) / 2, atol=1e-5)
+        kp = env.servo_kp                                                 # per world (kp_scale randomisation)
+        gain, bias = env.servo_params()
+        assert np.allclose(gain[:, env.act_index, 0], 2 * kp) and np.allclose(bias[:, env.act_index, 1], -2 * kp)
+        env.prior_override = 0.0
+        env.step(td)
+        assert np.allclose(gain[:, env.act_index, 0], kp) and np.allclose(bias[:, env.act_index, 1], -kp)
     finally:
         env.prior_override = None
 
@@ -206,3 +211,20 @@ def test_synth_references_split_by_behaviour_and_drive_the_env():
     e = TrackingEnv(load_track_config(RECIPE, overrides=over), seed=0)
     td = e.rollout(5, break_when_any_done=False)
     assert torch.isfinite(td["next", "reward"]).all() and e.library.num_clips == 4
+
+
+def test_motion_id_is_a_fixed_size_clip_descriptor():
+    """Same width for 1 or 3 clips; an unseen clip gets its own (non-zero) descriptor, not a zero one-hot."""
+    from xmorph.spec import load_robot
+    from xmorph.track.reference import ReferenceLibrary
+
+    spec = load_robot("go2")
+    walk, trot = synthetic_clip(spec, "walk", 3.0, 50.0), synthetic_clip(spec, "trot", 3.0, 50.0, seed=1)
+    one, two = ReferenceLibrary([walk], spec, 50.0), ReferenceLibrary([walk, trot, walk], spec, 50.0)
+    width = len(ReferenceLibrary.DESCRIPTOR)
+    assert one.descriptor.shape == (1, width) and two.descriptor.shape == (3, width)
+    assert torch.equal(one.descriptor[0], two.descriptor[2]) and not torch.equal(two.descriptor[0], two.descriptor[1])
+    assert two.descriptor[1].abs().sum() > 0
+    fake = SimpleNamespace(library=two, clip=torch.tensor([1, 0]), phase=lambda: torch.tensor([0.0, 0.5]))
+    x = T.OBSERVATIONS["motion_id"](fake)
+    assert x.shape == (2, len(ReferenceLibrary.DESCRIPTOR) + 1) and torch.equal(x[0, :-1], two.descriptor[1])

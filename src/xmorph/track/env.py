@@ -7,8 +7,12 @@ bound state (qpos, qvel, xpos, site_xpos, actuator_force, contact sensors), the 
 observation/reward/termination terms and the APEX action prior. No Python loop over worlds.
 
 Action: joint targets for the model's PD servos (the spec's gains, or ``env.kp/kd`` of the recipe),
-``q* = q0 + s·a + λ (q̂_{t+1} − q_t)`` — the policy's joint-position command plus the APEX decaying prior toward
-the next reference frame; λ = ``env.prior_scale`` follows the recipe schedule (``track.prior``).
+``q* = q0 + s·a + λ (q̂_{t+1} − q)`` — the policy's joint-position command plus the APEX decaying prior toward
+the next reference frame; λ = ``env.prior_scale`` follows the recipe schedule (``track.prior``). The prior is
+evaluated by the servos at every physics substep with the current q (as APEX / DecAP compute their prior torque),
+not held from the control step: τ = Kp(q* − q) − Kd q̇ = Kp(1+λ)(c − q) − Kd q̇ with the command
+c = (q0 + s·a + λ q̂)/(1+λ) and the servo stiffness Kp(1+λ) written per world (``Batch.expand``). A prior held
+over the 4 substeps is a delayed feedback loop that oscillates at stiff gains (Yuna, Kp 300).
 Contacts: MuJoCo contact sensors (``found``, net force) on each foot's body and on the undesired-contact bodies.
 """
 
@@ -199,6 +203,10 @@ class TrackingEnv(EnvBase):
         self.joint_limits = torch.as_tensor(spec.joint_limits, dtype=torch.float32)
         self.steps_done = 0                 # control steps of this env since training began (drives λ)
         self.prior_override: float | None = None
+        # servo stiffness per world (the randomiser's kp_scale writes it) and the λ it is scaled by, Kp(1+λ)
+        self.servo_kp = np.tile(m.actuator_gainprm[self.act_index, 0], (n_env, 1))
+        self._servo_lambda = 0.0
+        self._servo_prm: tuple[np.ndarray, np.ndarray] | None = None     # expanded (gainprm, biasprm), on first use
         self._joint_sel: dict = {}
         # references
         fps = 1.0 / self.control_dt
@@ -282,6 +290,23 @@ class TrackingEnv(EnvBase):
             return float(self.prior_override)
         steps = self.cfg.ppo.steps_per_env
         return prior_scale(self.cfg.prior, self.steps_done // steps, steps)
+
+    def servo_params(self) -> tuple[np.ndarray, np.ndarray]:
+        """The per-world ``actuator_gainprm``, ``actuator_biasprm`` [N, nu, 10] (expanded on first use)."""
+        if self._servo_prm is None:
+            self._servo_prm = self.batch.expand("actuator_gainprm"), self.batch.expand("actuator_biasprm")
+        return self._servo_prm
+
+    def set_servo_kp(self, ids: np.ndarray | slice, kp: np.ndarray | None = None) -> None:
+        """Set the servo stiffness of worlds ``ids`` to ``kp`` [n, joints] (N·m/rad; None: keep) and write
+        Kp(1+λ) of the current prior into their servos."""
+        if kp is not None:
+            self.servo_kp[ids] = kp
+        gain, bias = self.servo_params()
+        k = self.servo_kp[ids] * (1.0 + self._servo_lambda)
+        rows = ids if isinstance(ids, slice) else np.asarray(ids)[:, None]
+        gain[rows, self.act_index, 0] = k
+        bias[rows, self.act_index, 1] = -k
 
     def phase(self) -> torch.Tensor:
         return self.t.float() / (self.library.lengths[self.clip] - 1).clamp(min=1).float()
@@ -503,9 +528,12 @@ class TrackingEnv(EnvBase):
         s.action_prev2, s.action_prev, s.action = s.action_prev, s.action, a
         q_next = self.ref("joint_pos", 1)
         lam = self.prior_scale
+        if lam != self._servo_lambda:            # once per PPO iteration at most
+            self._servo_lambda = lam
+            self.set_servo_kp(slice(None))
         target = torch.addcmul(self.default_pose, self.action_scale, a)
-        if lam:
-            target = target.add_(q_next - s.q, alpha=lam)
+        if lam:                                  # c = (q0 + s·a + λ q̂)/(1+λ), servo stiffness Kp(1+λ)
+            target = target.add_(q_next, alpha=lam).mul_(1.0 / (1.0 + lam))
         ctrl = self._t["ctrl"]
         if isinstance(self._act_cols, slice):
             ctrl[:, self._act_cols] = target

@@ -41,9 +41,10 @@ class Randomizer:
             self.fields["body_mass"] = m.body_mass.copy()
         if "com_offset" in cfg:
             self.fields["body_ipos"] = m.body_ipos.copy()
-        if "kp_scale" in cfg or "kd_scale" in cfg:
-            self.fields["actuator_gainprm"] = m.actuator_gainprm.copy()
-            self.fields["actuator_biasprm"] = m.actuator_biasprm.copy()
+        self.servos = "kp_scale" in cfg or "kd_scale" in cfg       # written through env.set_servo_kp / servo_params
+        if self.servos:
+            self.kp0 = m.actuator_gainprm[env.act_index, 0].copy()
+            self.kd0 = -m.actuator_biasprm[env.act_index, 2].copy()
         if "mount_offset" in cfg:
             name = cfg.get("mount_body")
             if not name:
@@ -84,18 +85,13 @@ class Randomizer:
             for ax, (lo, hi) in _ranges(c["com_offset"]).items():
                 ipos[:, self.root, ax] += self._u(lo, hi, n)
             a["body_ipos"][ids] = ipos
-        if "actuator_gainprm" in a:
+        if self.servos:
             act = self.env.act_index
             kp_s = self._u(*c.get("kp_scale", (1, 1)), (n, len(act)))
             kd_s = self._u(*c.get("kd_scale", (1, 1)), (n, len(act)))
-            g, bb = self.fields["actuator_gainprm"], self.fields["actuator_biasprm"]
-            gain = np.repeat(g[None], n, 0)
-            bias = np.repeat(bb[None], n, 0)
-            gain[:, act, 0] *= kp_s
-            bias[:, act, 1] *= kp_s
-            bias[:, act, 2] *= kd_s
-            a["actuator_gainprm"][ids] = gain
-            a["actuator_biasprm"][ids] = bias
+            _, bias = self.env.servo_params()
+            bias[np.asarray(ids)[:, None], act, 2] = -self.kd0 * kd_s
+            self.env.set_servo_kp(ids, self.kp0 * kp_s)
         if "body_pos" in a:
             pos = np.repeat(self.fields["body_pos"][None], n, 0)
             for ax, (lo, hi) in _ranges(c["mount_offset"]).items():

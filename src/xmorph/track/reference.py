@@ -76,6 +76,24 @@ class ReferenceLibrary:
         self.lengths = torch.tensor(lengths)
         self.offsets = torch.cat([torch.zeros(1, dtype=torch.long), self.lengths.cumsum(0)[:-1]])
         self.clip_of_frame = torch.repeat_interleave(torch.arange(len(clips)), self.lengths)
+        self.descriptor = self._descriptors()
+
+    DESCRIPTOR = ("mean_vx", "mean_vy", "mean_yaw_rate", "std_vx", "std_vy", "std_yaw_rate", "mean_height_error",
+                  "stance_fraction")
+
+    def _descriptors(self) -> torch.Tensor:
+        """Per-clip motion descriptor [C, 8] (:attr:`DESCRIPTOR`): mean and std of the base-frame velocity (vx, vy
+        m/s, yaw rate rad/s), the mean root height minus the spec's nominal height (m) and the fraction of
+        foot-frames in contact — defined the same way for any clip, seen in training or not."""
+        d = self.data
+        vel = torch.cat([d["lin_vel_b"][:, :2], d["ang_vel_b"][:, 2:]], 1)
+        height = d["root_pos"][:, 2:] - float(self.spec.nominal_base_height)
+        stance = d["contact"].float().mean(1, keepdim=True)
+        rows = []
+        for a, n in zip(self.offsets.tolist(), self.lengths.tolist()):
+            v = vel[a:a + n]
+            rows.append(torch.cat([v.mean(0), v.std(0, unbiased=False), height[a:a + n].mean(0), stance[a:a + n].mean(0)]))
+        return torch.stack(rows).float()
 
     @property
     def num_clips(self) -> int:

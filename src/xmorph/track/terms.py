@@ -152,9 +152,11 @@ def foot_contact(env) -> torch.Tensor:
 
 @observation
 def motion_id(env) -> torch.Tensor:
-    """(privileged) One-hot clip identity and the phase in the clip (0…1)."""
-    onehot = torch.nn.functional.one_hot(env.clip, env.library.num_clips).float()
-    return torch.cat([onehot, env.phase().unsqueeze(-1)], dim=-1)
+    """(privileged) Motion identity of each world's clip, [N, 9]: the clip's fixed-size kinematic descriptor
+    (``ReferenceLibrary.DESCRIPTOR``: mean/std base velocity and yaw rate, mean height error, stance fraction) and
+    the phase in the clip (0…1). Unlike a one-hot over the training clips it is defined for unseen clips and its
+    size does not depend on how many clips there are."""
+    return torch.cat([env.library.descriptor[env.clip], env.phase().unsqueeze(-1)], dim=-1)
 
 
 # ----------------------------------------------------------------------------------------- rewards
