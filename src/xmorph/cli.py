@@ -30,8 +30,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    from xmorph.plugins import load_env_plugins
+
     try:
+        load_env_plugins()  # $XMORPH_PLUGINS (user terms, losses, formats): before the parsers list formats
+        args = build_parser().parse_args(argv)
         return args.func(args)
     except SpecErrors as exc:
         for e in exc.errors:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import sys
 from pathlib import Path
 
 from rich.table import Table
@@ -12,7 +13,13 @@ from xmorph.errors import XMorphError
 
 # Kept here (not read from the registry) so that `xmorph --help` does not import torch; a test checks they agree.
 IMPORT_FORMATS = ("asap_pkl", "g1_csv", "gmr_pkl", "mjlab_npz", "xmorph_npz")
-EXPORT_FORMATS = ("gmr_pkl", "mjlab_npz", "xmorph_npz")
+EXPORT_FORMATS = ("g1_csv", "gmr_pkl", "mjlab_npz", "xmorph_npz")
+
+
+def _choices(names: tuple[str, ...], registry: str) -> tuple[str, ...]:
+    """``names`` plus the formats a plugin registered (when one has imported the registry already)."""
+    formats = sys.modules.get("xmorph.motion.formats")
+    return tuple(sorted({*names, *getattr(formats, registry)})) if formats is not None else names
 
 
 def _options(args):
@@ -145,7 +152,8 @@ def cmd_motion_info(args) -> int:
 
 
 def _import_flags(p, robot_help: str) -> None:
-    p.add_argument("--format", choices=IMPORT_FORMATS, help="input format (default: detected from extension/content)")
+    p.add_argument("--format", choices=_choices(IMPORT_FORMATS, "IMPORTERS"),
+                   help="input format (default: detected from extension/content)")
     p.add_argument("--robot", help=robot_help)
     p.add_argument("--fps", type=float, help="frame rate (frames/s): needed for CSV other than 30 FPS; overrides the file")
     p.add_argument("--renormalise", action="store_true", help="normalise non-unit root quaternions (recorded as a repair)")
@@ -167,9 +175,9 @@ def register(sub) -> None:
                    help="clamp joint angles into the robot's limits (recorded as a repair); default: keep and report")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_motion_import)
-    p = motion.add_parser("export", help="write a clip as GMR pickle, mjlab npz or xmorph npz")
+    p = motion.add_parser("export", help="write a clip as G1 CSV, GMR pickle, mjlab npz or xmorph npz")
     p.add_argument("clip_file", metavar="CLIP", help="an xmorph .npz clip (or any importable motion file)")
-    p.add_argument("--to", required=True, choices=EXPORT_FORMATS)
+    p.add_argument("--to", required=True, choices=_choices(EXPORT_FORMATS, "EXPORTERS"))
     p.add_argument("--out", required=True, help="output file")
     _import_flags(p, robot_help)
     p.set_defaults(func=cmd_motion_export)

@@ -65,14 +65,16 @@ def add_train_retarget(train_subparsers) -> None:
 def cmd_train_retarget(args) -> int:
     from xmorph.retarget.config import build_config
     from xmorph.retarget.train import train
+    from xmorph.spec.paths import find_spec
+    from xmorph.spec.recipe import resolved_mapping
     from xmorph.spec.task import load_task
-    from xmorph.spec.yaml_io import read_yaml
 
     task = load_task(args.task)
     section, file = {}, "<defaults>"
-    if args.recipe:
-        file = args.recipe
-        section = read_yaml(args.recipe).get("retarget") or {}
+    if args.recipe:  # its extends chain merged and its plugins imported (user loss terms)
+        path = find_spec("recipes", args.recipe)
+        file = str(path)
+        section = resolved_mapping(path).get("retarget") or {}
     overrides = {k: v for k, v in {"train.seed": args.seed, "train.steps": args.steps, "train.device": args.device,
                                    "train.wandb": args.wandb}.items() if v is not None}
     cfg = build_config(section, task=task.name, profile=args.profile, file=file, overrides=overrides)

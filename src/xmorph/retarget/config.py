@@ -55,6 +55,7 @@ class LossConfig:
     src_vmax_percentile: float = 82.5     # speed percentile that maps source speed onto target speed
     dst_vmax_percentile: float = 99.0
     ee_ref_frames: int = 5                # EE displacement is taken from the mean of these first frames
+    extra: dict = field(default_factory=dict)  # user loss terms {name: weight} (xmorph.retarget.losses.retarget_loss)
 
 
 # Table 6 (Go2 loco, Yuna loco, Yuna L+M, B2-Z1 L+M) and the authors' released runs for the other two.
@@ -169,7 +170,23 @@ def build_config(data: dict[str, Any] | None = None, *, task: str = "", profile:
         if section not in SECTIONS:
             raise SpecError(file, dotted, "unknown section", closest(section, list(SECTIONS)))
         setattr(cfg, section, apply_mapping(getattr(cfg, section), {key: value}, file, section))
+    _check_extra_losses(cfg.loss.extra, file)
     return cfg
+
+
+def _check_extra_losses(extra: dict, file: str) -> None:
+    """Every ``retarget.loss.extra`` name must be a registered term (plug-in) and its weight a number."""
+    from xmorph.retarget.losses import EXTRA_LOSSES
+
+    for name, weight in extra.items():
+        where = f"retarget.loss.extra.{name}"
+        if name not in EXTRA_LOSSES:
+            known = sorted(EXTRA_LOSSES)
+            raise SpecError(file, where, "unknown loss term", (closest(str(name), known) + "; " if known else "")
+                            + "register it with @xmorph.retarget.losses.retarget_loss in a plugin listed under "
+                            "the recipe's plugins:")
+        if isinstance(weight, bool) or not isinstance(weight, (int, float)):
+            raise SpecError(file, where, f"expected a weight (a number), got {weight!r}", f"e.g. {name}: 1.0")
 
 
 def config_from_dict(data: dict[str, Any]) -> RetargetConfig:

@@ -7,6 +7,8 @@ unless a function says otherwise. Every function averages over all leading dimen
 
 from __future__ import annotations
 
+from typing import Callable
+
 import torch
 from pytorch_kinematics.transforms import quaternion_to_matrix
 from tensordict import TensorDict
@@ -19,6 +21,21 @@ from xmorph.retarget.modules import RetargetNet
 
 LOSS_KEYS = ("loss_rec", "loss_adv", "loss_cycle_latent", "loss_cycle_fk", "loss_cycle_motion", "loss_retar_vel",
              "loss_retar_yaw", "loss_joint_limits", "loss_skating", "loss_grounding", "loss_ee")
+
+# User loss terms (plug-ins): name → fn(loss_module, batch) -> scalar tensor, weighted by the recipe's
+# ``retarget.loss.extra: {name: weight}`` and logged as ``loss_<name>``. ``batch`` is the source → target
+# pass, a TensorDict [B, T]: ("source", "features") the source clip's raw (denormalised) features
+# [q | v_local | ω_z], ("source", "points") its root-frame FK points [B, T, P, 3] (m, ``net.fk["source"].names``),
+# and the same for the retargeted ("target", …). Gradients flow through the target entries.
+EXTRA_LOSSES: dict[str, Callable] = {}
+
+
+def retarget_loss(fn=None, *, name: str | None = None):
+    """Register a user loss term (decorator; ``name`` defaults to the function's): see :data:`EXTRA_LOSSES`."""
+    if fn is None:
+        return lambda f: retarget_loss(f, name=name)
+    EXTRA_LOSSES[name or fn.__name__] = fn
+    return fn
 
 
 # ---------------------------------------------------------------------------------------------- functions
@@ -144,6 +161,11 @@ class RetargetLoss(LossModule):
                                    torch.tensor([1.0, 0.0, 0.0, 0.0])).positions(net.contacts[side])
             self.register_buffer(f"clearance_{side}", pos[..., 2].clamp(min=0.0))
 
+    @property
+    def loss_keys(self) -> tuple[str, ...]:
+        """The generator terms this module returns: :data:`LOSS_KEYS` and ``loss_<name>`` of each extra term."""
+        return (*LOSS_KEYS, *(f"loss_{name}" for name in self.cfg.extra))
+
     def _split(self, side: str, raw: torch.Tensor):
         n = self.net.robot(side).num_joints
         return raw[..., :n], raw[..., n: n + 3], raw[..., n + 3]
@@ -197,6 +219,12 @@ class RetargetLoss(LossModule):
             out["loss_joint_limits"] = out["loss_joint_limits"] + cfg.joint_limits * joint_limit_loss(
                 q_f, getattr(self, f"limits_{b}"), cfg.joint_limit_threshold)
         out.update(self._physics(raw["source"]["x"], pos["source"]["x"], raw["target"]["fake"], pos["target"]["fake"]))
+        if cfg.extra:
+            batch = TensorDict({"source": {"features": raw["source"]["x"], "points": pos["source"]["x"]},
+                                "target": {"features": raw["target"]["fake"], "points": pos["target"]["fake"]}},
+                               batch_size=raw["source"]["x"].shape[:2])
+            for name, weight in cfg.extra.items():
+                out[f"loss_{name}"] = weight * EXTRA_LOSSES[name](self, batch)
         td = TensorDict(out, batch_size=[])
         td["fake"] = TensorDict({a: passes[b]["fake"].detach() for a, b in (("target", "source"), ("source", "target"))},
                                 batch_size=[])
@@ -255,8 +283,8 @@ class RetargetLoss(LossModule):
 
 
 def total_loss(losses: TensorDict) -> torch.Tensor:
-    """Sum of the ``loss_*`` generator terms."""
-    return sum(losses[k] for k in LOSS_KEYS)
+    """Sum of the ``loss_*`` generator terms (the built-in and the extra ones)."""
+    return sum(v for k, v in losses.items() if k.startswith("loss_"))
 
 
 def generator_parameters(net: RetargetNet) -> list[nn.Parameter]:

@@ -28,7 +28,7 @@ from xmorph.motion.clip import MotionClip
 from xmorph.motion.dataset import FeatureStats, split_by_clip, window_set
 from xmorph.motion.features import FeatureLayout, clip_to_features
 from xmorph.retarget.config import RetargetConfig, config_from_dict
-from xmorph.retarget.losses import LOSS_KEYS, RetargetLoss, generator_parameters, total_loss
+from xmorph.retarget.losses import RetargetLoss, generator_parameters, total_loss
 from xmorph.retarget.modules import RetargetNet
 from xmorph.spec.task import TaskSpec, load_task
 
@@ -129,7 +129,7 @@ def validate(loss_fn: RetargetLoss, val: dict[str, torch.Tensor], batch: int) ->
     for i in range(0, n, batch):
         td = TensorDict({(s, "features"): val[s][i: i + batch] for s in val}, batch_size=[])
         out = loss_fn(td)
-        for k in LOSS_KEYS:
+        for k in loss_fn.loss_keys:
             sums[k] = sums.get(k, 0.0) + out[k].item()
         count += 1
     metrics = {f"val_{k[5:]}": v / max(count, 1) for k, v in sums.items()}
@@ -267,7 +267,7 @@ def train(task: TaskSpec | str, cfg: RetargetConfig, source_clips: list[MotionCl
             opt_d.step()
             last["loss_disc"] = d.item()
         step += 1
-        last.update({k: losses[k].item() for k in LOSS_KEYS}, loss_total=g.item())
+        last.update({k: losses[k].item() for k in loss_fn.loss_keys}, loss_total=g.item())
         if bar is not None:
             bar.update(1)
             if step % cfg.train.log_every == 0:

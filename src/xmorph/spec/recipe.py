@@ -27,7 +27,7 @@ from xmorph.spec.paths import find_spec
 from xmorph.spec.task import TaskSpec, load_task
 from xmorph.spec.yaml_io import read_yaml
 
-RECIPE_KEYS = ("name", "description", "extends", "task", "profiles")
+RECIPE_KEYS = ("name", "description", "extends", "task", "profiles", "plugins")
 
 # stage section → "module:callable" that turns (mapping, file, key) into the stage's config object
 STAGES: dict[str, str] = {
@@ -79,6 +79,10 @@ def resolved_mapping(path: Path, seen: tuple[Path, ...] = ()) -> dict:
     unknown = [k for k in data if k not in RECIPE_KEYS and k not in STAGES]
     if unknown:
         raise SpecError(str(path), str(unknown[0]), "unknown key", closest(str(unknown[0]), [*RECIPE_KEYS, *STAGES]))
+    if "plugins" in data:  # user terms/losses/formats: imported now, before any stage section is validated
+        from xmorph.plugins import load_plugins
+
+        load_plugins(data["plugins"], path.parent, str(path))
     if "extends" not in data:
         return data
     parent = data["extends"]

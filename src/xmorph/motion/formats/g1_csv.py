@@ -2,6 +2,7 @@
 
 No header; one row per frame; columns = root position x, y, z (m) + root quaternion **x, y, z, w** + one angle per
 joint (rad) in the robot's MJCF joint order (G1: 36 = 7 + 29). No frame rate in the file: 30 FPS unless ``--fps``.
+The exporter writes the same layout (the frame rate is lost: import with ``--fps`` unless it is 30).
 """
 
 from __future__ import annotations
@@ -10,9 +11,19 @@ from pathlib import Path
 
 import numpy as np
 
-from xmorph.motion.clip import MotionError
-from xmorph.motion.formats import register_importer
-from xmorph.motion.formats._common import ImportOptions, array, dof, frame_rate, make_clip, quaternion, xyzw_to_wxyz
+from xmorph.motion.clip import MotionClip, MotionError
+from xmorph.motion.formats import register_exporter, register_importer
+from xmorph.motion.formats._common import (
+    ImportOptions,
+    array,
+    atomic_write,
+    dof,
+    frame_rate,
+    make_clip,
+    quaternion,
+    wxyz_to_xyzw,
+    xyzw_to_wxyz,
+)
 
 DEFAULT_FPS = 30.0
 
@@ -79,3 +90,12 @@ def read_g1_csv(path: Path, opts: ImportOptions):
         fps, _ = frame_rate(path, "--fps", None, opts.fps)
     return [make_clip(path, "g1_csv", spec, joints, root, xyzw_to_wxyz(quat), fps, opts, path.stem, meta=meta,
                       repairs=notes)]
+
+
+@register_exporter("g1_csv", ".csv", description="Unitree/LAFAN1 CSV (no frame rate stored)")
+def write_g1_csv(clip: MotionClip, path: Path) -> Path:
+    rows = np.concatenate([clip.root_pos.double().numpy(), wxyz_to_xyzw(clip.root_quat.double().numpy()),
+                           clip.joint_pos.double().numpy()], axis=1)
+    with atomic_write(path, ".csv") as handle:
+        np.savetxt(handle, rows, delimiter=",", fmt="%.9g")
+    return path
