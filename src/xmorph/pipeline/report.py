@@ -1,4 +1,13 @@
-"""The run report: ``report.json`` (everything) and ``report.md`` (the paper's table layouts)."""
+"""The run report: ``report.json`` (everything) and ``report.md`` (the paper's table layouts, learning curves,
+videos).
+
+Media go to ``OUT/report/`` and are linked from ``report.md`` by relative paths: one PNG of learning curves per
+training stage (from its ``metrics.jsonl`` / ``history.jsonl``, :func:`xmorph.viz.plot.plot_curves`) and a
+video of one held-out clip, G1 source | raw reference | corrected reference (:func:`xmorph.viz.video.render_clips`,
+the first :data:`VIDEO_SECONDS` s). The tracked video is the ``evaluate_tracker`` stage's own. Each file is
+rebuilt only when the stage output it shows is newer, so a cached re-run costs nothing; files of older runs
+are removed. A medium that cannot be built is named in the report with the reason.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +15,22 @@ import json
 from pathlib import Path
 
 from xmorph.spec.yaml_io import write_text_atomic
+
+MEDIA = "report"          # folder under OUT
+VIDEO_SECONDS = 4.0       # length of the source | raw | corrected video (s)
+VIDEO_SIZE = (240, 180)   # pixels per panel
+VIDEO_FPS = 15.0          # frames/s (half the clips' rate: half the rendering time)
+# training stage → (metrics file in its directory, x key, the curves to draw, in order)
+CURVES = {
+    "retarget_train": ("metrics.jsonl", "step", ["loss_total", "val_total", "loss_rec", "loss_retar_vel", "corr_vx",
+                                                 "corr_yaw"]),
+    "correct_train": ("metrics.jsonl", "epoch", ["train", "val"]),
+    "causal_train": ("metrics.jsonl", "step", ["loss", "val.joint_mae_deg", "val.root_vel_rmse", "val.yaw_rate_rmse"]),
+    "track_teacher": ("history.jsonl", "iteration", ["reward_per_step", "episode_return", "survival", "joint_err_deg",
+                                                     "vel_err", "prior"]),
+    "track_student": ("history.jsonl", "iteration", ["loss_distill", "onpolicy_action_mse", "beta", "survival",
+                                                     "joint_err_deg", "vel_err"]),
+}
 
 TABLE1 = [("root_speed_p95", "Root speed p95 (m/s)"), ("foot_slip", "Foot slip (cm/s)"),
           ("penetration_p95", "Penetration p95 (cm)"), ("contact_height_err", "Contact height err. (cm)"),
@@ -30,7 +55,106 @@ def table1(raw: dict, corrected: dict) -> list[str]:
     return rows
 
 
-def write_report(report: dict, out: Path) -> None:
+def _rows(path: Path) -> list[dict]:
+    """The JSON lines of ``path``, nested mappings flattened to dotted keys (``val.joint_mae_deg``)."""
+    def flat(row: dict, prefix: str = "") -> dict:
+        out = {}
+        for k, v in row.items():
+            out.update(flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+        return out
+
+    return [flat(json.loads(line)) for line in path.read_text().splitlines() if line.strip()]
+
+
+def _stale(target: Path, source: Path) -> bool:
+    return not target.is_file() or target.stat().st_mtime < source.stat().st_mtime
+
+
+def learning_curves(report: dict, out: Path) -> tuple[dict[str, str], dict[str, str]]:
+    """({stage: PNG path relative to ``out``}, {stage: why there is none}) for every done training stage."""
+    from xmorph.viz.plot import plot_curves
+
+    made, missing = {}, {}
+    for stage, (name, x, keys) in CURVES.items():
+        if stage not in report["stages"]:
+            continue
+        metrics = Path(report["dirs"][stage]) / name
+        if not metrics.is_file():
+            missing[stage] = f"no {name}"
+            continue
+        png = out / MEDIA / f"{Path(report['dirs'][stage]).name}.png"
+        try:
+            if _stale(png, metrics):
+                plot_curves(_rows(metrics), x, keys, png, title=f"{stage} ({report['recipe']})")
+            made[stage] = png.relative_to(out).as_posix()
+        except ValueError as exc:  # a run too short to log a row
+            missing[stage] = str(exc)
+    return made, missing
+
+
+def reference_video(report: dict, out: Path) -> tuple[str | None, str]:
+    """(video path relative to ``out`` or None, clip name or why there is none): source | raw | corrected."""
+    from xmorph.errors import XMorphError
+    from xmorph.motion.clip import MotionClip
+    from xmorph.viz.video import render_clips
+
+    if not {"retarget", "correct"} <= set(report["stages"]):
+        return None, "the retarget and correct stages have not run"
+    retarget, correct = Path(report["dirs"]["retarget"]), Path(report["dirs"]["correct"])
+    names = sorted(p.stem for p in (correct / "corrected").glob("*.npz"))
+    split = Path(report["dirs"].get("library", "")) / "split.json"
+    held = json.loads(split.read_text()).get("held_out", []) if split.is_file() else []
+    name = next((n for n in names if n in held), names[0] if names else None)
+    if name is None:
+        return None, "no corrected clip"
+    video = out / MEDIA / f"source_raw_corrected-{correct.name}.mp4"
+    try:
+        if _stale(video, correct / "stage.json"):
+            clips = [MotionClip.load(retarget / "source" / f"{name}.npz"), MotionClip.load(retarget / "raw" / f"{name}.npz"),
+                     MotionClip.load(correct / "corrected" / f"{name}.npz")]
+            labels = [f"source (G1): {name}", "raw reference", "corrected reference"]
+            clips = [c.slice(0, min(c.num_frames, int(VIDEO_SECONDS * c.fps) + 1)) for c in clips]
+            render_clips(clips, video, progress=False, width=VIDEO_SIZE[0], height=VIDEO_SIZE[1], fps=VIDEO_FPS,
+                         labels=labels)
+    except (XMorphError, RuntimeError, OSError) as exc:  # e.g. no offscreen GL: say so in the report
+        return None, f"not rendered: {exc}"
+    return video.relative_to(out).as_posix(), name
+
+
+def _media_lines(report: dict, out: Path) -> list[str]:
+    """The report's "Learning curves" and "Videos" sections; records what was made in ``report["media"]``."""
+    curves, missing = learning_curves(report, out)
+    video, about = reference_video(report, out)
+    tracked = report["stages"].get("evaluate_tracker", {}).get("figures", {}).get("video")
+    tracked_path = Path(report["dirs"]["evaluate_tracker"]) / tracked if tracked else None
+    tracked_rel = tracked_path.relative_to(out).as_posix() if tracked_path and tracked_path.is_file() else None
+    report["media"] = {"curves": curves, "curves_missing": missing, "reference_video": video,
+                       "reference_clip": about, "tracked_video": tracked_rel}
+    keep = set(curves.values()) | {video}
+    for old in (out / MEDIA).glob("*"):  # media of earlier runs (other stage hashes)
+        if old.relative_to(out).as_posix() not in keep:
+            old.unlink()
+    lines = []
+    if curves or missing:
+        lines += ["", "## Learning curves", ""]
+        lines += [f"### {stage}\n\n![{stage}]({path})\n" for stage, path in curves.items()]
+        lines += [f"- {stage}: no curves ({why})" for stage, why in missing.items()]
+    lines += ["", "## Videos", ""]
+    if video:
+        lines += [f"G1 source | raw reference | corrected reference, held-out clip `{about}` (first "
+                  f"{VIDEO_SECONDS:g} s): [{video}]({video})", "", f'<video src="{video}" controls loop width="720"></video>', ""]
+    else:
+        lines.append(f"- source | raw | corrected: {about}")
+    if tracked_rel:
+        lines += [f"Tracked by the student in MuJoCo (worst | best held-out clip, reference as a ghost): "
+                  f"[{tracked_rel}]({tracked_rel})", "", f'<video src="{tracked_rel}" controls loop width="640"></video>']
+    elif "evaluate_tracker" in report["stages"]:
+        lines.append("- tracked: the evaluate_tracker stage wrote no video")
+    return lines
+
+
+def write_report(report: dict, out: Path, media: bool = True) -> None:
+    """Write ``out/report.md`` and ``out/report.json``; ``media``: also the curves and videos (see the module doc)."""
     lines = [f"# xmorph run: {report['recipe']} (task {report['task']}, profile {report['profile'] or 'default'})", "",
              "| stage | seconds | figures |", "|---|---|---|"]
     for name, record in report["stages"].items():
@@ -43,10 +167,14 @@ def write_report(report: dict, out: Path) -> None:
         lines += table1(evaluation["reference_raw"], evaluation["reference_corrected"])
     tracking = report["stages"].get("evaluate_tracker", {}).get("figures", {})
     if tracking:
+        randomised = tracking.get("tracking_randomised")  # absent with metrics.randomised: false
         lines += ["", "## Tracking quality of the student (paper Table 2 layout)", "",
-                  "| metric | randomisation off | randomisation on |", "|---|---|---|"]
+                  "| metric | randomisation off |" + (" randomisation on |" if randomised else ""),
+                  "|---|---|" + ("---|" if randomised else "")]
         for key, label in TABLE2:
-            lines.append(f"| {label} | {_fmt(tracking['tracking'].get(key))} | "
-                         f"{_fmt(tracking['tracking_randomised'].get(key))} |")
+            lines.append(f"| {label} | {_fmt(tracking['tracking'].get(key))} |"
+                         + (f" {_fmt(randomised.get(key))} |" if randomised else ""))
+    if media:
+        lines += _media_lines(report, out)
     write_text_atomic(out / "report.md", "\n".join(lines) + "\n")
     write_text_atomic(out / "report.json", json.dumps(report, indent=2, default=float))

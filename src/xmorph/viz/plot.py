@@ -1,5 +1,6 @@
-"""Static figures of a clip (matplotlib, Agg backend): joint trajectories by part, root velocity in the heading
-frame and yaw rate, and foot heights with the contact rule of :mod:`xmorph.viz.contact`.
+"""Static figures (matplotlib, Agg backend): a clip's joint trajectories by part, root velocity in the heading
+frame and yaw rate, and foot heights with the contact rule of :mod:`xmorph.viz.contact` (:func:`plot_clip`);
+learning curves of a training run's metric rows (:func:`plot_curves`).
 """
 
 from __future__ import annotations
@@ -87,6 +88,44 @@ def plot_clip(clip: MotionClip, out: str | Path, spec=None, dpi: int = DPI) -> P
     for ax in axes:
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time (s)")
+    return _save(fig, out)
+
+
+def plot_curves(rows: list[dict], x: str, keys: list[str], out: str | Path, title: str = "", dpi: int = DPI) -> Path:
+    """Write a PNG of learning curves: one small subplot per key of ``keys``, its values against ``x`` over the
+    ``rows`` (dicts, e.g. the lines of a ``metrics.jsonl``) that hold a finite number for both. Keys no row
+    holds are left out; raises ``ValueError`` when none is left. Returns ``out``."""
+    from matplotlib.figure import Figure
+
+    series = []
+    for key in keys:
+        pts = [(r[x], r[key]) for r in rows if _finite(r.get(x)) and _finite(r.get(key))]
+        if pts:
+            series.append((key, np.asarray(pts, dtype=np.float64)))
+    if not series:
+        raise ValueError(f"no row holds {x!r} and any of {keys}")
+    cols = min(len(series), 3)
+    nrows = -(-len(series) // cols)
+    fig = Figure(figsize=(WIDTH, 2.4 * nrows), dpi=dpi, layout="constrained")
+    axes = fig.subplots(nrows, cols, squeeze=False).ravel()
+    for ax, (key, pts) in zip(axes, series):
+        ax.plot(pts[:, 0], pts[:, 1], lw=1.2, marker="." if len(pts) < 30 else None)
+        ax.set_title(key, fontsize=9)
+        ax.set_xlabel(x, fontsize=8)
+        ax.grid(alpha=0.3)
+    for ax in axes[len(series):]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title)
+    return _save(fig, out)
+
+
+def _finite(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value)
+
+
+def _save(fig, out: str | Path) -> Path:
+    """Save ``fig`` as PNG to ``out`` atomically (a temporary file, then a rename)."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.stem}.tmp.png")
