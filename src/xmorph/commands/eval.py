@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import importlib
 
-EVALUATIONS = [("correct", "add_eval_references"), ("track", "add_eval_tracker")]
+EVALUATIONS = [("correct", "add_eval_references"), ("track", "add_eval_tracker"), ("downstream", "add_eval_task")]
 
 
 def register(sub) -> None:

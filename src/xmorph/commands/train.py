@@ -6,7 +6,7 @@ import importlib
 
 # (command module, function adding its `train` subcommand)
 TRAINERS = [("retarget", "add_train_retarget"), ("correct", "add_train_correct"), ("causal", "add_train_causal"),
-            ("track", "add_train_tracker")]
+            ("track", "add_train_tracker"), ("downstream", "add_train_task")]
 
 
 def register(sub) -> None:

@@ -37,6 +37,7 @@ STAGES: dict[str, str] = {
     "retarget": "xmorph.retarget.config:RetargetConfig.from_mapping",
     "correct": "xmorph.correct.config:CorrectConfig.from_mapping",
     "causal": "xmorph.causal.config:CausalConfig.from_mapping",
+    "downstream": "xmorph.downstream.config:DownstreamCfg.from_mapping",
 }
 
 

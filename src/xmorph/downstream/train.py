@@ -1,0 +1,198 @@
+"""Task training with and without the motion prior: the variants, the reference, the runs and their evaluation.
+
+Variants (``--prior``), each the recipe's ``track:`` config with one change, trained by the tracking PPO loop
+(:func:`xmorph.track.ppo.train_teacher`) on :class:`~xmorph.downstream.env.TaskEnv`:
+
+* ``none``: RL from scratch, λ = 0, the task rewards only.
+* ``action``: APEX decaying action prior toward the reference, λ per ``downstream.priors.action`` (the
+  env's ``track.prior`` schedule, e.g. linear 1 → 0 over 40 iterations).
+* ``shaping``: the tracking rewards of ``downstream.priors.shaping.rewards`` added, their weights fading
+  linearly 1 → 0 over ``iterations``.
+* ``warmstart``: the actor (and its observation normaliser and std) initialised from a tracker of the
+  reference trained in the same task env on tracking rewards only (``priors.warmstart.tracker``, or trained
+  first into ``<out>/tracker`` for ``priors.warmstart.iterations``), then the task rewards, λ = 0.
+
+Runs: ``<out>/<prior>/seed<k>/{checkpoint.pt, history.jsonl, eval.json}``. ``history.jsonl`` rows add
+``env_steps`` (cumulative), ``success_rate`` (episodes ended this iteration that reached the goal),
+``task_reward_per_step`` (the task reward, without shaping: the same for every variant) and ``progress``.
+``eval.json``: the final policy's mean action, λ = 0, one episode per world from the first frame.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+from functools import partial
+from pathlib import Path
+
+import torch
+
+from xmorph.downstream import PRIORS
+from xmorph.downstream.config import DownstreamCfg, load_downstream
+from xmorph.downstream.env import TaskEnv
+from xmorph.errors import XMorphError
+
+TASK_TERMS = ("task_progress", "limb_reach", "limb_contact", "task_success")
+
+
+def reference_clips(task: DownstreamCfg, spec) -> list:
+    """The prior's robot reference: ``reference.clips`` (a folder of .npz, e.g. the pipeline's corrected
+    output; the first clip drives the episodes) or a synthesized ``reference.behaviour`` — the fallback that
+    skips the G1 → retarget → correct chain, labelled ``source: synth`` in every run record."""
+    from xmorph.motion.clip import MotionClip
+    from xmorph.motion.synth import synthesize
+
+    ref = task.reference
+    if ref.clips:
+        files = sorted(Path(ref.clips).glob("*.npz"))
+        if not files:
+            raise XMorphError(f"{task.file}: downstream.reference.clips {ref.clips}: no .npz clips there — give the "
+                              "folder of corrected references (xmorph run RECIPE --stages ... writes them)")
+        clips = [MotionClip.load(f) for f in files]
+        for c in clips:
+            c.check_robot(spec)
+        return clips
+    return [synthesize(spec, ref.behaviour, seconds=ref.seconds, params=ref.params, seed=ref.seed).clip]
+
+
+def reference_source(task: DownstreamCfg) -> str:
+    return f"clips:{task.reference.clips}" if task.reference.clips else f"synth:{task.reference.behaviour}"
+
+
+def variant_config(recipe, profile, prior: str, seed: int, iterations: int | None = None):
+    """(track config, task config, shaping labels, shaping iterations) of variant ``prior``."""
+    from xmorph.track.config import load_track_config
+
+    if prior not in PRIORS and prior != "tracker":
+        raise XMorphError(f"--prior {prior!r}: choose one of {', '.join(PRIORS)}")
+    task, _ = load_downstream(recipe, profile)
+    over: dict = {"ppo": {"seed": int(seed)}, "prior": {"schedule": "constant", "start": 0.0}}
+    if iterations is not None:
+        over["ppo"]["iterations"] = int(iterations)
+    shaping: tuple[str, ...] = ()
+    if prior == "action":
+        over["prior"] = {"start": 1.0, **task.priors.action}
+    elif prior in ("shaping", "tracker"):
+        over["rewards"] = copy.deepcopy(task.priors.shaping.rewards)
+        shaping = tuple(task.priors.shaping.rewards) if prior == "shaping" else ()
+    cfg = load_track_config(recipe, profile, over)
+    if prior == "tracker":          # tracking rewards (and the regularisers) only
+        cfg.rewards = [t for t in cfg.rewards if t.term not in TASK_TERMS]
+    return cfg, task, shaping, task.priors.shaping.iterations
+
+
+def env_factory(task: DownstreamCfg, shaping: tuple[str, ...], shaping_iterations: int):
+    """A ``make_env``-compatible factory of the task env (for ``train_teacher(env_fn=...)``)."""
+    from xmorph.track.ppo import make_env
+
+    return partial(make_env, env_cls=partial(TaskEnv, task=task, shaping=shaping, shaping_iterations=shaping_iterations))
+
+
+def _row(data, env) -> dict:
+    nxt = data["next"]
+    done = nxt["done"].squeeze(-1)
+    n_done = int(done.sum())
+    frames = int(data.numel())
+    base = env.base_env
+    return {"env_steps": int(base.steps_done) * base.N,
+            "success_rate": float(nxt["task_success"].squeeze(-1)[done].mean()) if n_done else float("nan"),
+            "successes": int(nxt["task_success"].squeeze(-1)[done].sum()),
+            "task_reward_per_step": float(nxt["task_reward"].mean()),
+            "progress": float(nxt["task_progress"].mean()), "frames": frames}
+
+
+def train_variant(recipe, profile, prior: str, seed: int, out: str | Path, iterations: int | None = None,
+                  tracker: str | Path | None = None, resume: bool = False, progress: bool = True, log=print) -> dict:
+    """Train one (variant, seed) run into ``out`` and evaluate it; returns the run record (also ``run.json``)."""
+    from xmorph.spec import load_robot
+    from xmorph.track.ppo import train_teacher
+
+    out = Path(out)
+    cfg, task, shaping, shaping_its = variant_config(recipe, profile, prior, seed, iterations)
+    spec = load_robot(cfg.robot)
+    clips = reference_clips(task, spec)
+    init = None
+    if prior == "warmstart":
+        init = Path(tracker or task.priors.warmstart.tracker or out.parent.parent / "tracker") / "checkpoint.pt"
+        if not init.is_file():
+            log(f"warmstart: training the reference tracker into {init.parent} "
+                f"({task.priors.warmstart.iterations} iterations)")
+            train_tracker(recipe, profile, init.parent, task.priors.warmstart.iterations, progress=progress, log=log)
+    summary = train_teacher(cfg, out, resume=resume, clips=clips, progress=progress, log=log,
+                            env_fn=env_factory(task, shaping, shaping_its), init_actor=init, row_fn=_row)
+    evaluation = evaluate_run(recipe, profile, out / "checkpoint.pt", seed=1000 + seed)
+    record = {"recipe": str(recipe), "profile": profile, "prior": prior, "seed": int(seed), "robot": cfg.robot,
+              "reference": reference_source(task), "iterations": summary["iterations"], "eval": evaluation,
+              "warmstart_from": str(init) if init else None}
+    _write_json(out / "run.json", record)
+    return record
+
+
+def train_tracker(recipe, profile, out: str | Path, iterations: int, seed: int = 0, progress: bool = True, log=print) -> dict:
+    """The warm start's tracker: the task env, the reference, tracking rewards only, λ = 0 (``out/checkpoint.pt``)."""
+    from xmorph.spec import load_robot
+    from xmorph.track.ppo import train_teacher
+
+    cfg, task, _, _ = variant_config(recipe, profile, "tracker", seed, iterations)
+    clips = reference_clips(task, load_robot(cfg.robot))
+    return train_teacher(cfg, out, clips=clips, progress=progress, log=log, env_fn=env_factory(task, (), 0), row_fn=_row)
+
+
+def evaluate_run(recipe, profile, checkpoint: str | Path, seed: int = 0, worlds: int | None = None,
+                 record: bool = False) -> dict:
+    """The policy's mean action on ``eval.worlds`` worlds (one episode each from the first frame, λ = 0, the
+    task rewards only). Returns success rate, mean task return, steps to the goal; ``record`` adds per-world
+    ``qpos`` / ``mocap`` trajectories ([T, N, ·] numpy) and ``success`` for videos."""
+    from torchrl.envs.utils import step_mdp
+
+    from xmorph.spec import load_robot
+    from xmorph.track.env import _torch_threads
+    from xmorph.track.student import _load_teacher_mean
+
+    cfg, task, _, _ = variant_config(recipe, profile, "none", seed)
+    n = int(worlds or task.eval.worlds)
+    clips = reference_clips(task, load_robot(cfg.robot))
+    env = env_factory(task, (), 0)(cfg, clips, n, seed)
+    base = env.base_env
+    base.prior_override = 0.0
+    policy = _load_teacher_mean(cfg, Path(checkpoint), env)
+    with _torch_threads(max(1, cfg.env.torch_threads)), torch.no_grad():
+        td = env.reset()
+        alive = torch.ones(n, dtype=torch.bool)
+        ret = torch.zeros(n)
+        reached = torch.full((n,), -1, dtype=torch.long)
+        fell = torch.zeros(n, dtype=torch.bool)
+        qpos, mocap = [base._qpos.copy()], [base.batch.bind("mocap_pos").copy()]
+        for k in range(base.max_steps):
+            td["action"] = policy(td["observation"], td["privileged"])
+            td = env.step(td)
+            nxt = td["next"]
+            ret += torch.where(alive, nxt["task_reward"].squeeze(-1), 0.0)
+            newly = alive & (nxt["task_success"].squeeze(-1) > 0) & (reached < 0)
+            reached[newly] = k + 1
+            done = nxt["done"].squeeze(-1)
+            fell |= alive & nxt["terminated"].squeeze(-1)
+            if record:
+                qpos.append(base._qpos.copy())
+                mocap.append(base.batch.bind("mocap_pos").copy())
+            alive &= ~done
+            if not bool(alive.any()):
+                break
+            td = step_mdp(td)
+    ok = reached >= 0
+    result = {"worlds": n, "success_rate": float(ok.float().mean()), "task_return": float(ret.mean()),
+              "fell": float(fell.float().mean()),
+              "steps_to_goal": float(reached[ok].float().mean()) if bool(ok.any()) else math.nan}
+    if record:
+        import numpy as np
+
+        result.update(qpos=np.stack(qpos), mocap=np.stack(mocap), success=ok.numpy(), env=base)
+    return result
+
+
+def _write_json(path: Path, payload: dict) -> None:
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(payload, indent=2, default=float))
+    tmp.replace(path)
+

@@ -1,0 +1,120 @@
+"""Downstream tasks: scene composition and placement, task terms on hand-made states, config errors, and a
+2-iteration smoke run of ``xmorph train task`` / ``xmorph eval task``."""
+
+from __future__ import annotations
+
+import json
+import math
+from types import SimpleNamespace
+
+import mujoco
+import numpy as np
+import pytest
+import torch
+
+from xmorph.downstream import terms as DT
+from xmorph.downstream.config import downstream_config, load_downstream
+from xmorph.downstream.env import TaskEnv, TaskState
+from xmorph.downstream.train import reference_clips
+from xmorph.errors import SpecError
+from xmorph.spec import load_robot
+from xmorph.track import terms as T
+from xmorph.track.config import load_track_config
+
+
+def _env(recipe: str, n: int = 6) -> TaskEnv:
+    task, _ = load_downstream(recipe, "demo")
+    cfg = load_track_config(recipe, "demo")
+    return TaskEnv(cfg, task, clips=reference_clips(task, load_robot(cfg.robot)), num_envs=n, seed=3)
+
+
+@pytest.mark.parametrize("recipe,kind", [("yuna_door", mujoco.mjtJoint.mjJNT_HINGE), ("go2_push", mujoco.mjtJoint.mjJNT_FREE)])
+def test_scene_object_and_placement_ranges(recipe, kind):
+    env = _env(recipe)
+    m, task = env.model, env.task
+    assert int(m.jnt_type[m.joint("xm_object_joint").id]) == int(kind)
+    lo = np.array([task.scene.pos["x"][0], task.scene.pos["y"][0]])
+    hi = np.array([task.scene.pos["x"][1], task.scene.pos["y"][1]])
+    for _ in range(2):                                     # placements at two resets differ, all within the ranges
+        env.reset()
+        xy = env.placement.origin.copy()
+        assert ((xy >= lo - 1e-9) & (xy <= hi + 1e-9)).all()
+        assert len(np.unique(xy[:, 0].round(6))) == env.N
+        if kind == mujoco.mjtJoint.mjJNT_FREE:
+            np.testing.assert_allclose(env._qpos[:, env.placement.qadr:env.placement.qadr + 2], xy)
+        else:                                              # door: the mocap frame, the leaf closed
+            np.testing.assert_allclose(env.batch.bind("mocap_pos")[:, env.placement.mocap, :2], xy)
+            assert np.all(env._qpos[:, env.placement.qadr] == 0)
+    # the target site moved with the object: its world x follows the placement
+    x_target = env.task_s.target_w[:, 0].numpy()
+    assert np.corrcoef(x_target, xy[:, 0])[0, 1] > 0.99
+    assert float(env.task_s.progress.abs().max()) < 1e-3
+
+
+def _fake_env(progress, target, limb, contact, success_goal=0.2, yaw=0.0):
+    c, s = math.cos(yaw), math.sin(yaw)
+    rot = torch.tensor([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]).expand(len(progress), 3, 3)
+    ts = TaskState(progress=torch.tensor(progress), target_w=torch.tensor(target), limb_w=torch.tensor(limb),
+                   contact=torch.tensor(contact), success=torch.tensor(progress) >= success_goal)
+    return SimpleNamespace(task_s=ts, task=SimpleNamespace(success=success_goal),
+                           s=SimpleNamespace(root_pos=torch.zeros(len(progress), 3), root_rot=rot))
+
+
+def test_task_terms_on_hand_made_states():
+    env = _fake_env([0.0, 0.1, 0.5], [[1.0, 0.0, 0.1]] * 3, [[1.0, 0.0, 0.1], [0.9, 0.0, 0.1], [0.0, 0.0, 0.1]],
+                    [False, True, True])
+    np.testing.assert_allclose(T.REWARDS["task_progress"](env), [0.0, 0.5, 1.0])        # clamped at the goal
+    reach = T.REWARDS["limb_reach"](env, sigma=0.1)
+    assert reach[0] == pytest.approx(1.0) and reach[1] == pytest.approx(math.exp(-1.0), rel=1e-5) and reach[2] < 1e-6
+    assert T.REWARDS["limb_contact"](env).tolist() == [0.0, 1.0, 1.0]
+    assert T.TERMINATIONS["task_success"](env).tolist() == [False, False, True]
+    np.testing.assert_allclose(T.OBSERVATIONS["object_progress"](env).squeeze(-1), [0.0, 0.5, 2.5])
+    # base frame: a robot yawed +90° sees a target at world +x on its right (−y)
+    rotated = _fake_env([0.0], [[1.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]], [False], yaw=math.pi / 2)
+    np.testing.assert_allclose(DT.object_target_pos(rotated)[0], [0.0, -1.0, 0.0], atol=1e-6)
+    with pytest.raises(Exception, match="task env"):
+        T.REWARDS["task_progress"](SimpleNamespace())
+
+
+def test_config_errors_name_the_key():
+    with pytest.raises(SpecError, match="downstream.scene.object"):
+        downstream_config({"limb": "FR_tip", "success": 0.2, "scene": {"object": "window"}})
+    with pytest.raises(SpecError, match="downstream.scene.pos.x"):
+        downstream_config({"limb": "FR_tip", "success": 0.2, "scene": {"pos": {"x": [1.0, 0.5]}}})
+    with pytest.raises(SpecError, match="downstream.priors.magic"):
+        downstream_config({"limb": "FR_tip", "success": 0.2, "priors": {"magic": {}}})
+
+
+def test_success_needs_the_limb_and_shaping_fades():
+    env = _env("yuna_door", 4)
+    env._qpos[:, env.placement.qadr] = 0.5                 # door open without the limb's touch: no success
+    env._read_state(None)
+    assert not bool(env.task_s.success.any())
+    env.ep_contact[:] = True
+    env._read_state(None)
+    assert bool(env.task_s.success.all())
+    env._shaping_iterations = 10
+    env.steps_done = 0
+    assert env.shaping_scale() == 1.0
+    env.steps_done = 5 * env.cfg.ppo.steps_per_env
+    assert env.shaping_scale() == pytest.approx(0.5)
+
+
+def test_train_and_eval_task_smoke(tmp_path, capsys):
+    from xmorph.cli import main
+
+    out = tmp_path / "runs"
+    assert main(["train", "task", "--recipe", "yuna_door", "--profile", "demo", "--prior", "shaping", "--seeds", "1",
+                 "--out", str(out), "--json"]) == 0
+    capsys.readouterr()
+    run = out / "shaping" / "seed0"
+    rows = [json.loads(line) for line in (run / "history.jsonl").read_text().splitlines()]
+    assert len(rows) == 2 and rows[-1]["env_steps"] == 2 * 8 * 24
+    assert {"success_rate", "task_reward_per_step", "progress"} <= set(rows[0])
+    record = json.loads((run / "run.json").read_text())
+    assert record["prior"] == "shaping" and record["reference"] == "synth:reach"
+    assert 0.0 <= record["eval"]["success_rate"] <= 1.0
+    assert main(["eval", "task", str(out), "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["variants"]["shaping"]["seeds"] == [0]
+    assert (out / "curves.png").stat().st_size > 0
