@@ -9,7 +9,7 @@ retarget: {}                     # paper Table 8 sizes, Table 6 weights for this
 correct: {}                      # paper Table 9 (xmorph.correct.config)
 causal: {}                       # paper Table 7 (xmorph.causal.config)
 profiles:
-  demo:                          # the embedded default (`make demo`): every stage, minutes on a 2-core CPU
+  smoke:                         # every stage tiny (a minute on a 2-core CPU): proves the stages connect (tests, docs)
     library: {source_minutes: 1.0, target_minutes: 1.0}
     retarget:
       model: {ff_dim: 64, dis_hidden: 32, dis_layers: 2}
@@ -20,6 +20,15 @@ profiles:
       train: {epochs: 2, max_frames: 240, threads: 1}
     causal:
       train: {steps: 40, batch_size: 32, val_every: 20, ckpt_every: 20, threads: 1}
+  demo:                          # the embedded default (`make demo`): the quick presets, sized to ≤ 20 min in all
+    extends: quick
+    library: {source_minutes: 6.0, target_minutes: 6.0}
+    retarget:
+      train: {steps: 600, val_every: 200, ckpt_every: 200}
+    correct:
+      train: {time_budget_s: 90.0}
+    causal:
+      train: {steps: 400}
   quick:                         # this CPU: ≤ 15 min per training stage; the stages' own "quick" presets
     retarget:                    # (xmorph.retarget.config / xmorph.correct.config PROFILES) apply underneath
       train: {threads: 1}

@@ -84,7 +84,7 @@ track:
   ppo: {steps_per_env: 24, iterations: 500, hidden: [512, 256, 128]}
   student: {history: 5}          # App. D: B2-Z1's student sees a flattened history of five observations
 profiles:
-  demo:
+  smoke:
     track:
       env: {num_envs: 16}
       ppo: {hidden: [64, 64], iterations: 2}

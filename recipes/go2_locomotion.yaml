@@ -92,13 +92,18 @@ track:
     history: 1                   # current observation only (Yuna/Go2); B2-Z1: 5
     beta_iterations: 50
 profiles:
-  demo:
+  smoke:
     track:
       env: {num_envs: 16}
       ppo: {hidden: [64, 64], iterations: 2}
       prior: {iterations: 2}
       references: {minutes: 0.5}
       student: {hidden: [64, 64], iterations: 2}
+  demo:                          # extends quick (recipes/_base.yaml): a 7-minute teacher, a 2-minute student
+    track:
+      ppo: {time_limit_s: 420}
+      prior: {iterations: 80}
+      student: {iterations: 80, time_limit_s: 120}
   quick:
     track:                       # 1.8–3.3 s / iteration at 256 worlds on 2 shared cores; stops at 22 min
       env: {num_envs: 256}

@@ -73,7 +73,7 @@ track:
     push_ang_vel: {roll: [-0.4, 0.4], pitch: [-0.4, 0.4], yaw: [-0.4, 0.4]}
   ppo: {steps_per_env: 24, iterations: 500, hidden: [512, 256, 128]}
 profiles:
-  demo:
+  smoke:
     track:
       env: {num_envs: 16}
       ppo: {hidden: [64, 64], iterations: 2}
@@ -83,5 +83,7 @@ profiles:
   quick:                         # this CPU (2 shared cores): one torch thread, stops at 22 min
     track:
       env: {num_envs: 256}
-      ppo: {hidden: [256, 128], iterations: 700, time_limit_s: 1320, threads: 1, init_std: 0.3}   # std 1 × 0.5 rad
-      prior: {iterations: 180}   # at Kp 300 made joint_acc ≈ −0.7/step ≫ imitation: the policy learned to fall
+      # init_std 0.2 (× action scale 0.5 = 0.1 rad): at Kp 300 exploration noise of std 0.3 already makes the
+      # Table 13 joint_acc/torque/slip penalties outweigh the imitation terms (reward/step < 0: falling pays)
+      ppo: {hidden: [256, 128], iterations: 700, time_limit_s: 1320, threads: 1, init_std: 0.2}
+      prior: {iterations: 180}

@@ -75,7 +75,19 @@ SHIPPED = ["go2_locomotion", "go2_locomanip", "yuna_locomotion", "yuna_locomanip
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_recipes_and_profiles(name):
-    for profile in (None, "demo", "quick"):
+    for profile in (None, "smoke", "demo", "quick"):
         recipe = load_recipe(name, profile)
         assert recipe.task.name == name and recipe.task.target.name == recipe.config("track").robot
-    assert load_recipe(name, "demo").config("library").source_minutes == 1.0
+    assert load_recipe(name, "smoke").config("library").source_minutes == 1.0
+    assert load_recipe(name, "demo").presets == ("demo", "quick")
+
+
+def test_profile_extends_merges_the_chain_and_names_presets(tmp_path, dummy_stage):
+    profiles = {"quick": {"dummy": {"lr": 0.1, "steps": 5}}, "demo": {"extends": "quick", "dummy": {"steps": 2}},
+                "loop": {"extends": "loop2"}, "loop2": {"extends": "loop"}}
+    path = _write(tmp_path, "r", {"task": "go2_locomotion", "dummy": {}, "profiles": profiles})
+    demo = load_recipe(path, "demo")
+    assert demo.config("dummy") == DummyConfig(lr=0.1, steps=2) and demo.presets == ("demo", "quick")
+    assert demo.preset({"quick": {}, "full": {}}) == "quick" and demo.preset({"full": {}}) is None
+    with pytest.raises(SpecError, match="cycle"):
+        load_recipe(path, "loop")

@@ -3,8 +3,11 @@
 1. Specs: for every shipped robot validate the spec, check FK against MuJoCo, hold the standing pose
    for 2 s in simulation and render it; for every shipped task validate and render source | target.
 2. Pipeline: ``xmorph run go2_locomotion --profile demo`` — synthesized G1 and Go2 libraries →
-   retargeter → corrector → causal retargeter → PPO tracker → Table-1 evaluation, every stage tiny.
-3. A video of one clip: G1 source | raw Go2 reference | corrected reference.
+   retargeter → corrector → causal retargeter → PPO teacher → student → Table 1 and Table 2 on the
+   held-out G1 clips, the stages' quick presets cut down to ≤ 20 minutes on a 2-core CPU (cached: a
+   second run takes seconds). ``--profile smoke`` makes every stage tiny instead.
+3. A video of one held-out clip: G1 source | raw Go2 reference | corrected reference (the evaluate_tracker
+   stage writes the tracked one: its worst | best held-out clip with the reference as a ghost).
 Writes ``OUT/<name>.png``, ``OUT/run/`` (report.md), ``OUT/retarget.mp4`` and ``OUT/summary.json``;
 exit 1 if any check fails. ``--specs-only`` stops after step 1.
 """
@@ -42,25 +45,49 @@ def _robot_row(name: str, out: Path) -> dict:
             "image": str(out / f"{name}.png"), "ok": ok}
 
 
-def run_pipeline_demo(out: Path, console: Console, quiet: bool) -> dict:
-    """Steps 2 and 3: the demo-profile pipeline and the side-by-side video of its first clip."""
+def run_pipeline_demo(out: Path, console: Console, quiet: bool, profile: str = "demo") -> dict:
+    """Steps 2 and 3: the pipeline and the side-by-side video of its first held-out clip."""
     from xmorph.motion.clip import MotionClip
     from xmorph.pipeline.runner import run_pipeline
     from xmorph.viz.video import render_clips
 
-    report = run_pipeline("go2_locomotion", "demo", out / "run", progress=not quiet,
+    report = run_pipeline("go2_locomotion", profile, out / "run", progress=not quiet,
                           log=(lambda *_: None) if quiet else console.print)
     dirs = {k: Path(v) for k, v in report["dirs"].items()}
-    first = sorted((dirs["retarget"] / "raw").glob("*.npz"))[0].name
+    held = report["stages"]["evaluate"]["figures"]["held_out_clips"]
+    first = f"{held[0]}.npz"
     clips = [MotionClip.load(dirs["retarget"] / "source" / first), MotionClip.load(dirs["retarget"] / "raw" / first),
              MotionClip.load(dirs["correct"] / "corrected" / first)]
     video = render_clips(clips, out / "retarget.mp4", progress=not quiet, width=320, height=240)
+    tracking = report["stages"]["evaluate_tracker"]["figures"]
     return {"report": str(out / "run" / "report.md"), "video": str(out / "retarget.mp4"),
+            "tracked_video": str(dirs["evaluate_tracker"] / tracking["video"]),
             "video_frames": video.frames, "render_fps": round(video.frames / max(video.seconds, 1e-9), 1),
-            "stages": list(report["stages"])}
+            "held_out_clips": held, "reference_raw": report["stages"]["evaluate"]["figures"]["reference_raw"],
+            "reference_corrected": report["stages"]["evaluate"]["figures"]["reference_corrected"],
+            "tracking": tracking["tracking"], "stages": list(report["stages"])}
 
 
-def run_demo(out: Path, as_json: bool = False, console: Console | None = None, specs_only: bool = False) -> int:
+def _headline_table(pipeline: dict) -> Table:
+    """Held-out figures of the run: Table 1 (raw → corrected references) and Table 2 (the student's tracking)."""
+    table = Table(title=f"held-out G1 clips ({len(pipeline['held_out_clips'])}) → Go2")
+    for col in ("metric", "raw", "corrected"):
+        table.add_column(col, justify="right")
+    from xmorph.metrics import REFERENCE_UNITS, TRACKING_UNITS
+
+    raw, fixed = pipeline["reference_raw"], pipeline["reference_corrected"]
+    for key, unit in REFERENCE_UNITS.items():
+        table.add_row(f"{key} ({unit})", f"{raw[key]:.3g}", f"{fixed[key]:.3g}")
+    tracked = pipeline["tracking"]
+    for key, unit in TRACKING_UNITS.items():
+        if key in tracked:
+            table.add_row(f"student tracking {key} ({unit})", "", f"{tracked[key]:.3g}")
+    table.add_row("student falls / clips", "", f"{tracked.get('falls', '?')} / {tracked.get('clips', '?')}")
+    return table
+
+
+def run_demo(out: Path, as_json: bool = False, console: Console | None = None, specs_only: bool = False,
+             profile: str = "demo") -> int:
     from xmorph.viz import render_task, save_png
 
     console = console or Console()
@@ -82,7 +109,7 @@ def run_demo(out: Path, as_json: bool = False, console: Console | None = None, s
     summary = {"robots": rows, "tasks": task_rows, "ok": all(r["ok"] for r in rows + task_rows),
                "available_robots": available("robots")}
     if not specs_only:
-        summary["pipeline"] = run_pipeline_demo(out, console, quiet=as_json)
+        summary["pipeline"] = run_pipeline_demo(out, console, quiet=as_json, profile=profile)
     write_text_atomic(out / "summary.json", json.dumps(summary, indent=2, default=float))
     if as_json:
         print(json.dumps(summary, indent=2, default=float))
@@ -102,6 +129,8 @@ def run_demo(out: Path, as_json: bool = False, console: Console | None = None, s
                           str(r.get("groups", "?")), "✓" if r["ok"] else f"✗ {r.get('error', '')}")
         console.print(table)
         if "pipeline" in summary:
-            console.print(f"pipeline report: {summary['pipeline']['report']}; video: {summary['pipeline']['video']}")
+            console.print(_headline_table(summary["pipeline"]))
+            console.print(f"pipeline report: {summary['pipeline']['report']}; videos: {summary['pipeline']['video']}, "
+                          f"{summary['pipeline']['tracked_video']}")
         console.print(f"pictures and summary.json in {out}/")
     return 0 if summary["ok"] else 1

@@ -9,13 +9,17 @@ from xmorph.spec.config import apply_mapping
 
 @dataclass
 class LibraryConfig:
-    """Training motion: synthesized libraries of both robots (minutes of motion) plus imported source files."""
+    """Training motion: synthesized libraries of both robots (minutes of motion) plus imported source files.
+
+    ``held_out``: the fraction of source clips (split by a hash of the clip name and ``seed``) that no stage
+    trains on; the evaluation stages report on them."""
 
     source_minutes: float = 10.0
     target_minutes: float = 10.0
     seed: int = 0
     fps: float = 30.0
     source_files: list = field(default_factory=list)  # paths of G1 motion files (any importable format)
+    held_out: float = 0.2
 
     @classmethod
     def from_mapping(cls, mapping, file: str = "<recipe>", key: str = "library") -> "LibraryConfig":
@@ -24,9 +28,9 @@ class LibraryConfig:
 
 @dataclass
 class MetricsConfig:
-    """Evaluation settings of the report (held-out clips are those of the library's validation split)."""
+    """Evaluation settings of the report (on the library's held-out source clips: ``library.held_out``)."""
 
-    held_out: float = 0.2
+    randomised: bool = True          # evaluate_tracker: also run with the recipe's domain randomisation on
 
     @classmethod
     def from_mapping(cls, mapping, file: str = "<recipe>", key: str = "metrics") -> "MetricsConfig":

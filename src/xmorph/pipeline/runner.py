@@ -29,7 +29,8 @@ DONE = "stage.json"
 def stage_hash(recipe: Recipe, stage: Stage, upstream: dict[str, str]) -> str:
     """Hash of everything that determines ``stage``'s output."""
     sections = {name: dataclasses.asdict(recipe.config(name)) for name in stage.sections}
-    payload = {"stage": stage.name, "task": recipe.task.name, "profile": recipe.profile, "sections": sections,
+    payload = {"stage": stage.name, "task": recipe.task.name, "profile": recipe.profile, "presets": list(recipe.presets),
+               "sections": sections,
                "version": xmorph.__version__,
                "needs": {n: upstream[n] for n in stage.needs}}
     return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()

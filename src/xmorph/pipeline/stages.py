@@ -8,6 +8,7 @@ and appending a :class:`Stage` to :data:`STAGES`.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -42,11 +43,28 @@ class Stage:
     help: str = ""
 
 
-def _clips(path: Path) -> list:
-    """Every xmorph clip (``*.npz``) in ``path``, by name."""
+SPLIT = "split.json"  # written by the library stage: {"train": [source clip names], "held_out": [...]}
+
+
+def _clips(path: Path, names: list[str] | None = None) -> list:
+    """The xmorph clips (``*.npz``) in ``path`` by file name — all of them, or those whose clip name is in ``names``."""
     from xmorph.motion.clip import MotionClip
 
-    return [MotionClip.load(p) for p in sorted(Path(path).glob("*.npz"))]
+    clips = [MotionClip.load(p) for p in sorted(Path(path).glob("*.npz"))]
+    return clips if names is None else [c for c in clips if c.name in set(names)]
+
+
+def _split(ctx: StageContext, side: str) -> list[str]:
+    """Source clip names of the library's ``train`` or ``held_out`` side (the library stage's split.json)."""
+    return json.loads((ctx.inputs["library"] / SPLIT).read_text())[side]
+
+
+def _held_out(ctx: StageContext) -> list[str]:
+    held = _split(ctx, "held_out")
+    if not held:
+        raise XMorphError(f"{ctx.recipe.file}: library.held_out leaves no held-out source clip to evaluate on — "
+                          "raise library.held_out or library.source_minutes")
+    return held
 
 
 def _save_all(clips: list, out: Path) -> None:
@@ -58,9 +76,11 @@ def _save_all(clips: list, out: Path) -> None:
 # ------------------------------------------------------------------------------------------ stages
 def run_library(ctx: StageContext) -> dict:
     """Synthesized motion libraries of the source (G1) and target robot, plus any imported source clips."""
+    from xmorph.motion.dataset import split_by_clip
     from xmorph.motion.formats import import_motion
     from xmorph.motion.resample import resample
     from xmorph.motion.synth.library import build_library
+    from xmorph.spec.yaml_io import write_text_atomic
 
     cfg = ctx.config("library")
     figures = {}
@@ -77,6 +97,10 @@ def run_library(ctx: StageContext) -> dict:
             clip.save(ctx.out / "source" / "clips" / f"{clip.name}.npz")
             imported += 1
     figures["imported_source_clips"] = imported
+    names = sorted(c.name for c in _clips(ctx.out / "source" / "clips"))
+    train, held = split_by_clip(names, cfg.held_out, cfg.seed)
+    write_text_atomic(ctx.out / SPLIT, json.dumps({"train": train, "held_out": held}, indent=1))
+    figures.update(train_source_clips=len(train), held_out_source_clips=len(held))
     return figures
 
 
@@ -85,16 +109,17 @@ def run_retarget_train(ctx: StageContext) -> dict:
     from xmorph.retarget.train import train
 
     lib = ctx.inputs["library"]
-    preset = ctx.recipe.profile if ctx.recipe.profile in PROFILES else "full"  # the stage's own sized preset
+    preset = ctx.recipe.preset(PROFILES) or "full"  # the stage's own sized preset along the profile chain
     cfg = build_config(ctx.recipe.sections.get("retarget"), task=ctx.task.name, profile=preset,
                        file=str(ctx.recipe.file))
-    summary = train(ctx.task, cfg, _clips(lib / "source" / "clips"), _clips(lib / "target" / "clips"),
+    summary = train(ctx.task, cfg, _clips(lib / "source" / "clips", _split(ctx, "train")), _clips(lib / "target" / "clips"),
                     ctx.out, resume=ctx.resume, progress=ctx.progress)
     return {k: summary[k] for k in ("steps", "best_val", "seconds") if k in summary}
 
 
 def run_retarget(ctx: StageContext) -> dict:
-    """Retarget every source clip with the best checkpoint: raw target references + their sources."""
+    """Retarget every source clip (both sides of the split) with the best checkpoint: raw target references +
+    their sources."""
     from xmorph.retarget.infer import retarget_clips
 
     sources = _clips(ctx.inputs["library"] / "source" / "clips")
@@ -110,9 +135,9 @@ def run_correct_train(ctx: StageContext) -> dict:
     from xmorph.correct.config import PROFILES, CorrectConfig
     from xmorph.correct.train import train_corrector
 
-    preset = ctx.recipe.profile if ctx.recipe.profile in PROFILES else None  # the stage's own sized preset
+    preset = ctx.recipe.preset(PROFILES)  # the stage's own sized preset along the profile chain
     cfg = CorrectConfig.from_mapping(ctx.recipe.sections.get("correct"), str(ctx.recipe.file), "correct", profile=preset)
-    summary = train_corrector(_clips(ctx.inputs["retarget"] / "raw"), ctx.task.target, cfg, ctx.out,
+    summary = train_corrector(_clips(ctx.inputs["retarget"] / "raw", _split(ctx, "train")), ctx.task.target, cfg, ctx.out,
                               resume=ctx.resume, task=ctx.task.name)
     return {k: v for k, v in summary.items() if isinstance(v, (int, float, str))}
 
@@ -140,7 +165,9 @@ def run_causal_train(ctx: StageContext) -> dict:
     from xmorph.causal.data import load_pairs
     from xmorph.causal.trainer import train_causal
 
-    summary = train_causal(load_pairs(ctx.inputs["correct"] / "pairs"), ctx.out, ctx.config("causal"),
+    train = set(_split(ctx, "train"))
+    pairs = [p for p in load_pairs(ctx.inputs["correct"] / "pairs") if p.name in train]
+    summary = train_causal(pairs, ctx.out, ctx.config("causal"),
                            ctx.task.target.joint_limits, task=ctx.task.name, resume=ctx.resume)
     return {k: v for k, v in summary.items() if isinstance(v, (int, float, str))}
 
@@ -148,7 +175,7 @@ def run_causal_train(ctx: StageContext) -> dict:
 def run_track_teacher(ctx: StageContext) -> dict:
     from xmorph.track.ppo import train_teacher
 
-    clips = _clips(ctx.inputs["correct"] / "corrected")
+    clips = _clips(ctx.inputs["correct"] / "corrected", _split(ctx, "train"))
     summary = train_teacher(ctx.config("track"), ctx.out, resume=ctx.resume, clips=clips, progress=ctx.progress)
     return {k: v for k, v in summary.items() if isinstance(v, (int, float, str))}
 
@@ -158,7 +185,7 @@ def run_track_student(ctx: StageContext) -> dict:
     from xmorph.track.export import export_student
     from xmorph.track.student import train_student
 
-    clips = _clips(ctx.inputs["correct"] / "corrected")
+    clips = _clips(ctx.inputs["correct"] / "corrected", _split(ctx, "train"))
     summary = train_student(ctx.config("track"), ctx.inputs["track_teacher"], ctx.out, resume=ctx.resume, clips=clips,
                             progress=ctx.progress)
     summary["export"] = export_student(ctx.out)
@@ -166,36 +193,43 @@ def run_track_student(ctx: StageContext) -> dict:
 
 
 def run_evaluate_tracker(ctx: StageContext) -> dict:
-    """Table 2 tracking metrics of the student on the corrected references, randomisation off and on."""
+    """Table 2 tracking metrics of the student on the held-out corrected references, randomisation off (and
+    on, ``metrics.randomised``); ``tracked.mp4``: its worst | best held-out clip with the reference as a ghost."""
     from xmorph.track.evaluate import evaluate_tracker
 
-    refs = ctx.inputs["correct"] / "corrected"
-    off = evaluate_tracker(ctx.inputs["track_student"], refs=refs)
-    on = evaluate_tracker(ctx.inputs["track_student"], refs=refs, randomise=True)
-    return {"tracking": off.get("pooled", off), "tracking_randomised": on.get("pooled", on)}
+    held = _held_out(ctx)
+    refs = ctx.out / "held_out_refs"
+    _save_all(_clips(ctx.inputs["correct"] / "corrected", held), refs)
+    off = evaluate_tracker(ctx.inputs["track_student"], refs=refs, video=ctx.out / "tracked.mp4")
+    figures = {"held_out_clips": held, "tracking": off.get("pooled", off), "video": "tracked.mp4"}
+    if ctx.config("metrics").randomised:
+        on = evaluate_tracker(ctx.inputs["track_student"], refs=refs, randomise=True)
+        figures["tracking_randomised"] = on.get("pooled", on)
+    return figures
 
 
 def run_evaluate(ctx: StageContext) -> dict:
-    """Reference quality of raw vs corrected references (paper Table 1 layout)."""
+    """Reference quality of raw vs corrected references of the held-out source clips (paper Table 1 layout)."""
     from xmorph.metrics import reference_metrics_batch
 
-    spec = ctx.task.target
-    raw = reference_metrics_batch(_clips(ctx.inputs["retarget"] / "raw"), spec)
-    corrected = reference_metrics_batch(_clips(ctx.inputs["correct"] / "corrected"), spec)
-    return {"reference_raw": raw, "reference_corrected": corrected}
+    spec, held = ctx.task.target, _held_out(ctx)
+    raw = reference_metrics_batch(_clips(ctx.inputs["retarget"] / "raw", held), spec)
+    corrected = reference_metrics_batch(_clips(ctx.inputs["correct"] / "corrected", held), spec)
+    return {"held_out_clips": held, "reference_raw": raw, "reference_corrected": corrected}
 
 
 STAGES: list[Stage] = [
     Stage("library", run_library, (), ("library",), "synthesized source/target motion libraries"),
     Stage("retarget_train", run_retarget_train, ("library",), ("retarget",), "train the offline retargeter"),
     Stage("retarget", run_retarget, ("library", "retarget_train"), (), "retarget the source clips"),
-    Stage("correct_train", run_correct_train, ("retarget",), ("correct",), "train the physics-aware corrector"),
+    Stage("correct_train", run_correct_train, ("library", "retarget"), ("correct",), "train the physics-aware corrector"),
     Stage("correct", run_correct, ("retarget", "correct_train"), (), "correct the raw references"),
-    Stage("causal_train", run_causal_train, ("correct",), ("causal",), "train the causal (streaming) retargeter"),
-    Stage("track_teacher", run_track_teacher, ("correct",), ("track",), "train the privileged PPO tracker"),
-    Stage("track_student", run_track_student, ("correct", "track_teacher"), ("track",), "distil the deployable student"),
-    Stage("evaluate", run_evaluate, ("retarget", "correct"), ("metrics",), "reference metrics, raw vs corrected"),
-    Stage("evaluate_tracker", run_evaluate_tracker, ("correct", "track_student"), ("metrics",),
+    Stage("causal_train", run_causal_train, ("library", "correct"), ("causal",), "train the causal (streaming) retargeter"),
+    Stage("track_teacher", run_track_teacher, ("library", "correct"), ("track",), "train the privileged PPO tracker"),
+    Stage("track_student", run_track_student, ("library", "correct", "track_teacher"), ("track",),
+          "distil the deployable student"),
+    Stage("evaluate", run_evaluate, ("library", "retarget", "correct"), ("metrics",), "reference metrics, raw vs corrected"),
+    Stage("evaluate_tracker", run_evaluate_tracker, ("library", "correct", "track_student"), ("metrics",),
           "tracking metrics of the student (Table 2)"),
 ]
 

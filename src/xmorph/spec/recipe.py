@@ -8,6 +8,11 @@ A recipe YAML (``recipes/<name>.yaml``)::
     track: {...}                # one mapping per stage; each stage validates its own keys
     profiles:                   # named overrides applied on top (``--profile quick``)
       quick: {track: {num_envs: 64}}
+      demo: {extends: quick, track: {ppo: {iterations: 200}}}   # quick's overrides, then these
+
+A profile may ``extends`` another profile of the same recipe: its overrides are merged on top of the
+parent's, and stages that have their own sized presets (``xmorph.retarget.config.PROFILES`` …) use
+the first preset they know along the chain (``Recipe.presets``: ``("demo", "quick")`` above).
 
 Merging: mappings merge key by key (this file wins), everything else is replaced. Stage sections
 are validated by the config class the stage registers in :data:`STAGES`; an unknown stage or key is
@@ -52,6 +57,11 @@ class Recipe:
     sections: dict[str, dict[str, Any]]
     configs: dict[str, Any] = field(default_factory=dict)
     description: str = ""
+    presets: tuple[str, ...] = ()       # the profile and the profiles it extends, nearest first
+
+    def preset(self, known) -> str | None:
+        """The first profile along :attr:`presets` that a stage's own preset table ``known`` has."""
+        return next((p for p in self.presets if p in known), None)
 
     def config(self, stage: str):
         """The validated config of ``stage`` (built on first use)."""
@@ -101,14 +111,9 @@ def load_recipe(name_or_path: str | Path, profile: str | None = None, validate: 
     profiles = data.get("profiles", {}) or {}
     if not isinstance(profiles, dict):
         raise SpecError(str(path), "profiles", f"expected a mapping of profile name → overrides, got {profiles!r}")
+    chain: tuple[str, ...] = ()
     if profile is not None:
-        if profile not in profiles:
-            raise SpecError(str(path), "profiles", f"no profile {profile!r}", closest(profile, list(profiles)))
-        overrides = profiles[profile]
-        bad = [k for k in overrides if k not in STAGES]
-        if bad:
-            raise SpecError(str(path), f"profiles.{profile}.{bad[0]}", "a profile may only override stage sections",
-                            closest(str(bad[0]), list(STAGES)))
+        overrides, chain = _profile_overrides(profiles, profile, str(path))
         data = deep_merge(data, overrides)
     if "task" not in data:
         raise SpecError(str(path), "task", "missing required key", "name the task spec, e.g. task: go2_locomotion")
@@ -118,11 +123,32 @@ def load_recipe(name_or_path: str | Path, profile: str | None = None, validate: 
         if not isinstance(section, dict):
             raise SpecError(str(path), stage, f"expected a mapping, got {section!r}")
     recipe = Recipe(name=str(data.get("name", path.stem)), file=path, task=task, profile=profile,
-                    sections=sections, description=str(data.get("description", "")))
+                    sections=sections, description=str(data.get("description", "")), presets=chain)
     if validate:
         for stage in sections:
             recipe.config(stage)
     return recipe
+
+
+def _profile_overrides(profiles: dict, name: str, file: str, seen: tuple[str, ...] = ()) -> tuple[dict, tuple[str, ...]]:
+    """Profile ``name``'s stage overrides with its ``extends`` chain merged in, and the chain (nearest first)."""
+    if name not in profiles:
+        raise SpecError(file, "profiles", f"no profile {name!r}", closest(name, list(profiles)))
+    if name in seen:
+        raise SpecError(file, f"profiles.{name}.extends", f"profiles extend each other in a cycle "
+                        f"({' → '.join((*seen, name))})", "break the cycle")
+    layer = profiles[name] or {}
+    if not isinstance(layer, dict):
+        raise SpecError(file, f"profiles.{name}", f"expected a mapping of stage overrides, got {layer!r}")
+    bad = [k for k in layer if k not in STAGES and k != "extends"]
+    if bad:
+        raise SpecError(file, f"profiles.{name}.{bad[0]}", "a profile may only override stage sections (and extends)",
+                        closest(str(bad[0]), [*STAGES, "extends"]))
+    own = {k: v for k, v in layer.items() if k != "extends"}
+    if "extends" not in layer:
+        return own, (name,)
+    parent, chain = _profile_overrides(profiles, str(layer["extends"]), file, (*seen, name))
+    return deep_merge(parent, own), (name, *chain)
 
 
 def build_stage_config(stage: str, section: dict, file: str | Path):
