@@ -35,11 +35,12 @@ def test_config_defaults_are_table9_and_appendix_c():
     assert (cfg.model.joint_delta_max, cfg.model.root_pos_delta_max, cfg.model.yaw_delta_max) == (1.0, 1.0, 0.25)
     assert vars(cfg.loss) == dict(preserve_joints=10.0, preserve_root_vel_xy=0.5, preserve_root_vel_z=1.0,
                                   preserve_yaw_rate=0.5, smooth_residual=0.05, smooth_joint_vel=0.05,
-                                  smooth_joint_acc=0.05, skating=1.0, grounding=25.0, joint_limits=0.01)
+                                  smooth_joint_acc=0.05, skating=1.0, grounding=25.0, joint_limits=0.01,
+                                  joint_acc_norm="input")
     assert (cfg.train.batch_size, cfg.train.epochs, cfg.train.lr, cfg.train.weight_decay) == (4, 100, 3e-4, 1e-5)
     assert cfg.contact.ground_margin == 0.025
     authors = CorrectConfig.from_mapping({}, profile="authors")
-    assert vars(authors.loss) == AUTHORS_LOSS
+    assert {k: v for k, v in vars(authors.loss).items() if k != "joint_acc_norm"} == AUTHORS_LOSS
 
 
 def test_config_from_mapping_and_errors():
@@ -52,6 +53,8 @@ def test_config_from_mapping_and_errors():
         CorrectConfig.from_mapping({"modell": {}}, "r.yaml", "correct")
     with pytest.raises(SpecError, match="expected int"):
         CorrectConfig.from_mapping({"train": {"epochs": "many"}}, "r.yaml", "correct")
+    with pytest.raises(SpecError, match=r"correct\.loss\.joint_acc_norm: unknown value.*valid: input, frame"):
+        CorrectConfig.from_mapping({"loss": {"joint_acc_norm": "second"}}, "r.yaml", "correct")
     assert CorrectConfig.from_dict(cfg.to_dict()) == cfg
 
 
@@ -66,6 +69,10 @@ def test_loss_terms_zero_exactly_when_they_should():
     assert L.joint_velocity_smoothness(torch.ones(B, T, N), mask) == 0 and L.joint_velocity_smoothness(lin, mask) > 0
     assert L.joint_acceleration_smoothness(lin, mask) < 1e-12 and L.joint_acceleration_smoothness(lin ** 2, mask) > 0
     assert L.residual_smoothness(torch.full((B, T, N), 0.3), mask) == 0 and L.residual_smoothness(q, mask) > 0
+    # relative acceleration: 1 for the unchanged input, 0 at constant velocity, < 1 once smoothed, fps-free
+    assert torch.isclose(L.relative_joint_acceleration(q, q, mask), torch.tensor(1.0))
+    assert L.relative_joint_acceleration(lin, q, mask) < 1e-10
+    assert L.relative_joint_acceleration(L.smooth_time(q, 2), q, mask) < 0.5
     lo, hi = -torch.ones(N), torch.ones(N)
     assert L.joint_limit_violation(q.clamp(-1, 1), lo, hi, mask) == 0
     assert L.joint_limit_violation(q.clamp(-1, 1) + 2.5, lo, hi, mask) > 0
@@ -152,9 +159,10 @@ def test_module_identity_at_start_bounded_and_frozen(go2):
 # ---------------------------------------------------------------------------------------------- training
 def test_train_two_steps_resume_and_correct_clip(go2, tmp_path):
     from xmorph.correct import correct_clip, load_corrector, train_corrector
-    from xmorph.correct.synthetic import clean_gait, corrupt
+    from xmorph.correct.synthetic import corrupt
+    from xmorph.motion.synth import synthesize
 
-    clean = clean_gait(go2, speed=0.4, seconds=1.0, name="g")
+    clean = synthesize(go2, "trot", seconds=2.0, params={"speed": 0.4}, clip_name="g").clip
     clips = [corrupt(clean, seed=s, name=f"c{s}") for s in range(2)]
     cfg = CorrectConfig.from_mapping({"model": {"hidden": 16, "num_blocks": 2}, "train": {"epochs": 1,
                                                                                         "batch_size": 1}})
@@ -188,9 +196,10 @@ def test_commands_train_correct_eval(go2, tmp_path, capsys):
     import json
 
     from xmorph.commands import correct as cmd
-    from xmorph.correct.synthetic import clean_gait, corrupt
+    from xmorph.correct.synthetic import corrupt
+    from xmorph.motion.synth import synthesize
 
-    clean = clean_gait(go2, speed=0.4, seconds=1.0, name="g")
+    clean = synthesize(go2, "trot", seconds=2.0, params={"speed": 0.4}, clip_name="g").clip
     for s in range(2):
         corrupt(clean, seed=s, name=f"c{s}").save(tmp_path / "raw" / f"c{s}.npz")
     from xmorph.cli import main

@@ -14,7 +14,7 @@ _LAZY = {
     "CorrectorLoss": "losses", "LOSS_TERMS": "losses", "total_loss": "losses", "soft_contact": "losses",
     "prepare_batch": "data", "train_corrector": "train", "load_corrector": "train", "correct_clip": "train",
     "load_clip_dir": "train", "feasibility_report": "feasibility", "FeasibilityParams": "feasibility",
-    "clean_gait": "synthetic", "corrupt": "synthetic", "synthetic_set": "synthetic",
+    "corrupt": "synthetic", "synthetic_set": "synthetic",
 }
 
 __all__ = ["ContactConfig", "CorrectConfig", "LossConfig", "ModelConfig", "TrainConfig", *_LAZY]

@@ -45,6 +45,13 @@ class LossConfig:
     skating: float = 1.0
     grounding: float = 25.0
     joint_limits: float = 0.01
+    # "input": the joint-acceleration term is mean(Δ²q²) of the output over that of the input (dimensionless,
+    # 1 for an unchanged clip, the same at any fps); "frame": Table 9 literally, (rad/frame²)² — at 30 fps
+    # 1/900² of the SI value, so λ = 0.05 is ~1e-5 of the other terms and does nothing (docs/corrector.md)
+    joint_acc_norm: str = "input"
+
+
+JOINT_ACC_NORMS = ("input", "frame")
 
 
 # The authors' configs/models/corrector.yaml (commit 051dd214): no joint vel/acc terms, other weights.
@@ -153,6 +160,9 @@ class CorrectConfig:
                 raise SpecError(file, dotted, "unknown section", f"valid: {', '.join(SECTIONS)}")
             setattr(cfg, section, apply_mapping(getattr(cfg, section), {name: value}, file, f"{key}.{section}"))
         _check_non_negative(cfg, file, key)
+        if cfg.loss.joint_acc_norm not in JOINT_ACC_NORMS:
+            raise SpecError(file, f"{key}.loss.joint_acc_norm", f"unknown value {cfg.loss.joint_acc_norm!r}",
+                            f"valid: {', '.join(JOINT_ACC_NORMS)}")
         return cfg
 
 

@@ -4,6 +4,7 @@ of them from a TensorDict and returns the weighted terms as ``loss_*`` keys (Tor
 Shapes: batch B, frames T, joints n, feet K. ``mask`` [B, T] is 1 on real frames and 0 on padding; every
 term is a mean over real frames (and over the pairs of real frames for differences). Units: m, rad, s.
 Time differences of joints and residuals are per frame (rad / frame, as the authors' residual smoothness);
+the joint-acceleration term is by default relative to the input's (``LossConfig.joint_acc_norm``);
 velocities of the root and feet are per second (dt = 1/fps).
 """
 
@@ -112,6 +113,14 @@ def joint_acceleration_smoothness(q: torch.Tensor, mask: torch.Tensor) -> torch.
     return masked_mean((q[:, 2:] - 2 * q[:, 1:-1] + q[:, :-2]) ** 2, pair_mask(mask, 2))
 
 
+def relative_joint_acceleration(q: torch.Tensor, q_ref: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """:func:`joint_acceleration_smoothness` of ``q`` over that of the input ``q_ref`` (no gradient through
+    the input): dimensionless and independent of the frame rate; 1 for an unchanged clip, 0 iff ``q`` moves at
+    constant velocity, < 1 iff the output is smoother than the input."""
+    ref = joint_acceleration_smoothness(q_ref, mask).detach()
+    return joint_acceleration_smoothness(q, mask) / ref.clamp(min=1e-12)
+
+
 def foot_skating(foot_pos: torch.Tensor, weight: torch.Tensor, fps: float, mask: torch.Tensor) -> torch.Tensor:
     """Contact-weighted mean horizontal foot speed (m/s), the authors' skating loss.
 
@@ -182,7 +191,8 @@ class CorrectorLoss(nn.Module):
             "preserve_root_vel_xy": xy, "preserve_root_vel_z": z, "preserve_yaw_rate": yaw_rate,
             "smooth_residual": residual_smoothness(td["residual"], mask),
             "smooth_joint_vel": joint_velocity_smoothness(q, mask),
-            "smooth_joint_acc": joint_acceleration_smoothness(q, mask),
+            "smooth_joint_acc": (relative_joint_acceleration(q, td["joint_pos"], mask)
+                                 if self.weights.joint_acc_norm == "input" else joint_acceleration_smoothness(q, mask)),
             "skating": foot_skating(feet, weight, self.fps, mask),
             "grounding": grounding(height, weight, mask),
             "joint_limits": joint_limit_violation(q, self.lower, self.upper, mask),
