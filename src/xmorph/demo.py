@@ -6,9 +6,9 @@
    retargeter → corrector → causal retargeter → PPO teacher → student → Table 1 and Table 2 on the
    held-out G1 clips, the stages' quick presets cut down to ≤ 20 minutes on a 2-core CPU (cached: a
    second run takes seconds). ``--profile smoke`` makes every stage tiny instead.
-3. A video of one held-out clip: G1 source | raw Go2 reference | corrected reference (the evaluate_tracker
-   stage writes the tracked one: its worst | best held-out clip with the reference as a ghost).
-Writes ``OUT/<name>.png``, ``OUT/run/`` (report.md), ``OUT/retarget.mp4`` and ``OUT/summary.json``;
+   The run's report renders a held-out clip as G1 source | raw Go2 reference | corrected reference, and the
+   student tracking its worst | best held-out clip in MuJoCo with the reference as a ghost.
+Writes ``OUT/<name>.png``, ``OUT/run/`` (report.md, report/ videos and curves) and ``OUT/summary.json``;
 exit 1 if any check fails. ``--specs-only`` stops after step 1.
 """
 
@@ -46,26 +46,18 @@ def _robot_row(name: str, out: Path) -> dict:
 
 
 def run_pipeline_demo(out: Path, console: Console, quiet: bool, profile: str = "demo") -> dict:
-    """Steps 2 and 3: the pipeline and the side-by-side video of its first held-out clip."""
-    from xmorph.motion.clip import MotionClip
+    """Step 2: the pipeline; its report renders the videos (source | raw | corrected, and the tracked clips)."""
     from xmorph.pipeline.runner import run_pipeline
-    from xmorph.viz.video import render_clips
 
     report = run_pipeline("go2_locomotion", profile, out / "run", progress=not quiet,
                           log=(lambda *_: None) if quiet else console.print)
-    dirs = {k: Path(v) for k, v in report["dirs"].items()}
-    held = report["stages"]["evaluate"]["figures"]["held_out_clips"]
-    first = f"{held[0]}.npz"
-    clips = [MotionClip.load(dirs["retarget"] / "source" / first), MotionClip.load(dirs["retarget"] / "raw" / first),
-             MotionClip.load(dirs["correct"] / "corrected" / first)]
-    video = render_clips(clips, out / "retarget.mp4", progress=not quiet, width=320, height=240)
-    tracking = report["stages"]["evaluate_tracker"]["figures"]
-    return {"report": str(out / "run" / "report.md"), "video": str(out / "retarget.mp4"),
-            "tracked_video": str(dirs["evaluate_tracker"] / tracking["video"]),
-            "video_frames": video.frames, "render_fps": round(video.frames / max(video.seconds, 1e-9), 1),
-            "held_out_clips": held, "reference_raw": report["stages"]["evaluate"]["figures"]["reference_raw"],
-            "reference_corrected": report["stages"]["evaluate"]["figures"]["reference_corrected"],
-            "tracking": tracking["tracking"], "stages": list(report["stages"])}
+    run, media = out / "run", report["media"]
+    evaluation, tracking = report["stages"]["evaluate"]["figures"], report["stages"]["evaluate_tracker"]["figures"]
+    return {"report": str(run / "report.md"),
+            "videos": [str(run / v) for v in (media["reference_video"], media["tracked_video"]) if v],
+            "held_out_clips": evaluation["held_out_clips"], "reference_raw": evaluation["reference_raw"],
+            "reference_corrected": evaluation["reference_corrected"], "tracking": tracking["tracking"],
+            "stages": list(report["stages"])}
 
 
 def _headline_table(pipeline: dict) -> Table:
@@ -130,7 +122,7 @@ def run_demo(out: Path, as_json: bool = False, console: Console | None = None, s
         console.print(table)
         if "pipeline" in summary:
             console.print(_headline_table(summary["pipeline"]))
-            console.print(f"pipeline report: {summary['pipeline']['report']}; videos: {summary['pipeline']['video']}, "
-                          f"{summary['pipeline']['tracked_video']}")
+            console.print(f"pipeline report: {summary['pipeline']['report']}; videos: "
+                          + ", ".join(summary["pipeline"]["videos"]))
         console.print(f"pictures and summary.json in {out}/")
     return 0 if summary["ok"] else 1
