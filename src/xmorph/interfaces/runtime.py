@@ -17,6 +17,9 @@ previous outputs are the student's own output on that still history (iterated fr
 Root of the output: the joint positions are the prediction (clamped to the robot's joint ranges); the
 root is integrated from the predicted local velocity and yaw rate, starting at the source's first x, y
 and yaw and the training references' mean start height (or the height channel if the model has one).
+Without a height channel the height is integrated with a leak towards that start height,
+dz/dt = v_z − (z − z_0)/τ, τ = ``height_leak_s`` (1 s, as the offline retargeter's; 0 = plain
+integration): a small bias of the predicted v_z otherwise drifts a long stream's height by decimetres.
 
 Faults (counted in ``faults``, logged, never fatal, never a NaN output):
 ``duplicate`` / ``out_of_order`` (timestamp not after the last one: dropped), ``dropped`` (frames missing
@@ -53,7 +56,7 @@ def _wrap(a: float) -> float:
 
 class CausalRetargeter:
     def __init__(self, student: CausalStudent, src_stats: FeatureStats, tgt_stats: FeatureStats, meta: dict,
-                 restart_after_s: float = 1.0):
+                 restart_after_s: float = 1.0, height_leak_s: float = 1.0):
         self.student = student.eval()
         self.net = student.net
         self._step = StreamStep(self.net) if self.net.stateful else self.net.step
@@ -68,6 +71,7 @@ class CausalRetargeter:
         limits = np.asarray(meta.get("limits") or [[-np.inf, np.inf]] * self.num_target, dtype=np.float64)
         self.lo, self.hi = limits[:, 0], limits[:, 1]
         self.restart_after_s = restart_after_s
+        self.height_leak = min(1.0, 1.0 / (self.fps * height_leak_s)) if height_leak_s > 0 else 0.0
         self.faults: Counter = Counter()
         self.frames_out = 0
         self.reset()
@@ -163,7 +167,8 @@ class CausalRetargeter:
                     np.array([0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]), q)
         dt = 1.0 / self.fps
         c, s = math.cos(yaw), math.sin(yaw)
-        self.pos = (x0 + (c * vx - s * vy) * dt, y0 + (s * vx + c * vy) * dt, z0 + vz * dt)
+        z1 = z0 + vz * dt - self.height_leak * (z0 - self.start_height)
+        self.pos = (x0 + (c * vx - s * vy) * dt, y0 + (s * vx + c * vy) * dt, z1)
         self.yaw = _wrap(yaw + w * dt)
         self.frames_out += 1
         return ref
