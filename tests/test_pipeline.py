@@ -75,3 +75,21 @@ def test_real_stage_list_is_ordered():
     names = [s.name for s in stages.STAGES]
     for i, s in enumerate(stages.STAGES):
         assert all(names.index(n) < i for n in s.needs), s.name
+
+
+def test_library_stage_holds_out_source_clips_that_training_stages_skip(tmp_path):
+    from xmorph.spec.recipe import load_recipe
+
+    recipe = tmp_path / "r.yaml"
+    recipe.write_text(yaml.safe_dump({"name": "r", "task": "go2_locomotion",
+                                      "library": {"source_minutes": 0.5, "target_minutes": 0.1, "held_out": 0.3}}))
+    lib = tmp_path / "library"
+    ctx = stages.StageContext(recipe=load_recipe(recipe), out=lib, inputs={}, resume=False)
+    figures = stages.run_library(ctx)
+    split = json.loads((lib / stages.SPLIT).read_text())
+    names = {c.name for c in stages._clips(lib / "source" / "clips")}
+    assert set(split["train"]) | set(split["held_out"]) == names and not set(split["train"]) & set(split["held_out"])
+    assert figures["held_out_source_clips"] == len(split["held_out"]) >= 1
+    downstream = stages.StageContext(recipe=ctx.recipe, out=tmp_path / "x", inputs={"library": lib}, resume=False)
+    trained_on = {c.name for c in stages._clips(lib / "source" / "clips", stages._split(downstream, "train"))}
+    assert trained_on == set(split["train"]) and stages._held_out(downstream) == split["held_out"]
