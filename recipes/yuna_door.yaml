@@ -21,8 +21,8 @@ downstream:
     action: {schedule: linear, iterations: 40}
     shaping: {iterations: 40, rewards: {joint_pos_imitation: {weight: 1.0, sigma: 0.3},
                                         ee_pos_imitation: {weight: 2.0, sigma: 0.1}}}
-    warmstart: {iterations: 40}
-  train: {iterations: 80, seeds: 3}
+    warmstart: {iterations: 30}
+  train: {iterations: 60, seeds: 3}
   eval: {worlds: 32}
 track:
   robot: yuna
@@ -59,8 +59,8 @@ track:
     orientation: {threshold: 0.8}
     undesired_contact: null
     root_drift: {threshold: 0.08}   # m from the reference's root: push with the limb, not by walking
-  ppo: {steps_per_env: 24, iterations: 80, hidden: [128, 128], threads: 1, init_std: 0.3, save_every: 20}
+  ppo: {steps_per_env: 24, hidden: [128, 128], threads: 1, init_std: 0.3, save_every: 20}
 profiles:
   demo:
     downstream: {train: {iterations: 2, seeds: 1}, eval: {worlds: 4}, priors: {warmstart: {iterations: 2}}}
-    track: {env: {num_envs: 8}, ppo: {hidden: [32, 32], iterations: 2}}
+    track: {env: {num_envs: 8}, ppo: {hidden: [32, 32]}}

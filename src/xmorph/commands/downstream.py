@@ -20,7 +20,7 @@ def add_train_task(train_subparsers) -> None:
                    help="variants, run one after another: none (from scratch), action (APEX decaying action "
                         "prior), shaping (fading tracking reward), warmstart (the reference tracker's weights)")
     p.add_argument("--seeds", type=int, default=None, help="seeds 0..N-1 (default downstream.train.seeds)")
-    p.add_argument("--iterations", type=int, default=None, help="PPO iterations per run (default track.ppo)")
+    p.add_argument("--iterations", type=int, default=None, help="PPO iterations per run (default downstream.train)")
     p.add_argument("--tracker", default=None, help="warmstart: a tracker run dir (default: train one into OUT/tracker)")
     p.add_argument("--out", default=None, help="default runs/<recipe>_task")
     p.add_argument("--resume", action="store_true")

@@ -67,9 +67,8 @@ def variant_config(recipe, profile, prior: str, seed: int, iterations: int | Non
     if prior not in PRIORS and prior != "tracker":
         raise XMorphError(f"--prior {prior!r}: choose one of {', '.join(PRIORS)}")
     task, _ = load_downstream(recipe, profile)
-    over: dict = {"ppo": {"seed": int(seed)}, "prior": {"schedule": "constant", "start": 0.0}}
-    if iterations is not None:
-        over["ppo"]["iterations"] = int(iterations)
+    over: dict = {"ppo": {"seed": int(seed), "iterations": int(iterations or task.train.iterations)},
+                  "prior": {"schedule": "constant", "start": 0.0}}
     shaping: tuple[str, ...] = ()
     if prior == "action":
         over["prior"] = {"start": 1.0, **task.priors.action}
