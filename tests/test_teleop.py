@@ -203,3 +203,16 @@ def test_teleop_command_checks_the_robot(artifacts):
 
     assert main(["teleop", "--robot", "yuna", "--source", f"replay:{artifacts['clip']}", "--causal",
                  str(artifacts["causal"]), "--student", str(artifacts["student"])]) == 1
+
+
+def test_torchscript_student_acts_like_the_in_library_one(artifacts):
+    from tensordict import TensorDict
+
+    from xmorph.interfaces.teleop import load_student_policy
+    from xmorph.track.export import export_student
+
+    export_student(artifacts["student"])
+    lib, ts = load_student_policy(artifacts["student"]), load_student_policy(artifacts["student"], torchscript=True)
+    assert isinstance(ts.net, torch.jit.ScriptModule) and ts.layout == lib.layout
+    td = TensorDict({"student_obs": torch.randn(3, lib.layout["input_dim"])}, [3])
+    torch.testing.assert_close(ts.act(td), lib.act(td))
