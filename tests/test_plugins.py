@@ -111,3 +111,16 @@ def test_env_var_plugins_are_imported_by_the_cli(tmp_path, registries, monkeypat
     monkeypatch.setenv(plugins.ENV, str(tmp_path / "absent.py"))
     assert main(["spec", "info", "go2"]) == 1
     assert "absent.py does not exist" in capsys.readouterr().err.replace("\n", "")
+
+
+def test_a_track_config_carries_its_plugins_to_envs_in_fresh_processes(tmp_path, registries):
+    from xmorph.track.env import TrackingEnv
+
+    cfg = load_recipe(_recipe(tmp_path), "smoke").config("track")
+    assert cfg.plugins == plugins.loaded()
+    for table in (terms.REWARDS, plugins._LOADED):  # as in a spawned worker or an `xmorph eval` process
+        table.pop(next(k for k in table if "plugin_level" in k or "my_terms" in k))
+    env = TrackingEnv(cfg, num_envs=2)
+    assert "plugin_level" in terms.REWARDS
+    td = env.rand_step(env.reset())
+    assert torch.isfinite(td["next", "reward"]).all()

@@ -36,8 +36,11 @@ VAL_WINDOWS = 256  # validation uses at most this many windows per side
 
 
 def pick_device(name: str) -> torch.device:
+    """``auto``: CUDA when available, else the CPU; under torchrun, plain ``cuda`` is this rank's GPU (LOCAL_RANK)."""
     if name == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+        name = "cuda" if torch.cuda.is_available() else "cpu"
+    if name == "cuda" and "LOCAL_RANK" in os.environ:
+        name = f"cuda:{int(os.environ['LOCAL_RANK'])}"
     return torch.device(name)
 
 

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from xmorph.errors import SpecError, closest
+from xmorph.plugins import loaded as loaded_plugins
 from xmorph.spec.config import apply_mapping
 from xmorph.track import terms as T
 
@@ -144,6 +145,7 @@ class TrackConfig:
     ppo: PPOCfg
     file: str = ""
     student: StudentCfg = field(default_factory=StudentCfg)
+    plugins: list[str] = field(default_factory=list)   # plug-ins imported when it was built (xmorph.plugins)
 
     @classmethod
     def from_mapping(cls, mapping: dict, file: str = "<recipe>", key: str = "track") -> "TrackConfig":
@@ -232,6 +234,7 @@ def track_config(data: dict, file: str = "<recipe>", overrides: dict | None = No
         ppo=apply_mapping(PPOCfg(), data.get("ppo"), file, "track.ppo"),
         file=file,
         student=apply_mapping(StudentCfg(), data.get("student"), file, "track.student"),
+        plugins=loaded_plugins(),  # their terms: re-imported by envs in workers and from checkpoints
     )
     if cfg.student.history < 1:
         raise SpecError(file, "track.student.history", f"history {cfg.student.history} < 1",

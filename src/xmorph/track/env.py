@@ -135,11 +135,12 @@ class TrackingEnv(EnvBase):
     batch_locked = True
 
     def __init__(self, cfg: TrackConfig, clips=None, num_envs: int | None = None, seed: int = 0, device: str = "cpu"):
-        from xmorph.plugins import load_env_plugins
+        from xmorph.plugins import load_env_plugins, load_plugins
         from xmorph.sim.model import build_model
         from xmorph.spec import load_robot
 
-        load_env_plugins()  # user terms, in spawned collector workers too (xmorph.plugins)
+        load_env_plugins()  # user terms: $XMORPH_PLUGINS, and those the config was built with (spawned
+        load_plugins(getattr(cfg, "plugins", []), file=cfg.file or "<track config>", key="track plugins")  # workers, checkpoints)
 
         n_env = int(num_envs or cfg.env.num_envs)
         super().__init__(device=device, batch_size=torch.Size([n_env]))
