@@ -1,7 +1,7 @@
 """Quality of a trained offline retargeter on held-out source (G1) clips.
 
     .venv/bin/python benchmarks/retarget_quality.py --checkpoint RUN --in HELD_OUT_DIR... [--json] [--batch 16]
-                                                     [--threads 1] [--smooth-s 0.25] [--save DIR]
+                                                     [--threads 1] [--smooth-s 0.25] [--save DIR] [--ee-in DIR...]
 
 For every clip (and pooled over all frames of all clips) it prints:
 
@@ -21,6 +21,10 @@ For every clip (and pooled over all frames of all clips) it prints:
   paper's raw row for Go2 locomotion; per clip, ``slip`` (foot slip, cm/s) and ``float`` (floating error, cm).
 - **limits**: joint-limit violations of the network output before the inference clamp (``meta['clamped']``,
   joint-frames) and of the saved clips (``MotionClip.limit_violations``).
+- **end effectors** (loco-manipulation tasks only): ``xmorph.retarget.quality.ee_correlation`` of the source
+  hands vs the target limbs (heading frame, per robot size, per-clip mean removed), pooled over the ``--ee-in``
+  clips (default the ``--in`` clips; give G1 clips with arm raises/reaches, e.g. synthesized ``raise_limb``,
+  ``reach``, ``wave_limb``, ``walk_reach``).
 - **throughput**: frames/s of batched inference on this CPU (``retarget_clips``, best of 3 runs after a warm-up).
 """
 
@@ -122,6 +126,8 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--smooth-s", type=float, default=0.25, help="moving-average length of the *_s columns (s)")
     ap.add_argument("--save", help="also write the retargeted clips here")
+    ap.add_argument("--ee-in", nargs="+", help="source clips / folders for the end-effector correlation "
+                    "(loco-manipulation tasks; default: --in)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
@@ -170,13 +176,20 @@ def main(argv=None) -> int:
     for row, r in zip(rows, out):
         m = reference_metrics(r, dst_spec)
         row["slip"], row["float"] = m["foot_slip"], m["floating_err"]
+    ee = None
+    if net.task.end_effectors:
+        from xmorph.retarget.quality import ee_correlation
+
+        ee_src = load_clips(args.ee_in, src_spec.name) if args.ee_in else clips
+        ee_dst = retarget_clips(net, ee_src, batch_size=args.batch, fps=meta["fps"]) if args.ee_in else out
+        ee = {"clips": [c.name for c in ee_src], "pairs": ee_correlation(ee_src, ee_dst, net.task)}
     table1 = reference_metrics_batch(out, dst_spec)
     pool["slip"], pool["float"] = table1["foot_slip"], table1["floating_err"]
     result = {"checkpoint": str(args.checkpoint), "task": meta["task"], "step": meta.get("step"),
               "clips": rows, "pooled": pool, "table1_raw": table1, "paper_raw": PAPER_RAW,
               "table1_better_than_paper": {k: bool(table1[k] < v) for k, v in PAPER_RAW.items()},
               "inference": {"frames": frames, "seconds_best": min(times), "frames_per_s": frames / min(times),
-                            "batch": args.batch, "threads": args.threads}}
+                            "batch": args.batch, "threads": args.threads}, "ee_correlation": ee}
     if args.json:
         json.dump(result, sys.stdout, indent=1, default=float)
         print()
@@ -194,6 +207,11 @@ def main(argv=None) -> int:
         mark = "better" if table1[key] < paper else "WORSE"
         print(f"  {key:<20} {table1[key]:8.2f} {UNITS[key]:<7} paper {paper:7.2f}  {mark}")
     print(f"  {'root_speed_p95':<20} {table1['root_speed_p95']:8.2f} m/s")
+    if ee is not None:
+        print(f"\nend effectors (source vs target, heading frame / robot size, {len(ee['clips'])} clips): "
+              "Pearson per axis, all axes, RMS gain")
+        for pair, r in ee["pairs"].items():
+            print(f"  {pair:<28} " + "  ".join(f"{k} {r[k]:6.3f}" for k in ("x", "y", "z", "xyz", "gain")))
     print(f"\njoint-limit violations: {pool['limit_violations']} joints in saved clips, "
           f"{pool['clamped']} joint-frames clamped at inference")
     print(f"inference: {frames} frames in {min(times):.2f} s = {frames / min(times):.0f} frames/s "

@@ -129,3 +129,19 @@ def test_retarget_loss_terms(loss_module):
 def test_feet_reference_height(loss_module):
     """Standing in the default pose at the nominal height puts the Go2 foot-sphere centres at their radius."""
     assert torch.allclose(loss_module.clearance_target, torch.full((2,), 0.022), atol=0.01)
+
+
+def test_per_foot_grounding_weight():
+    height = torch.tensor([[0.0, 0.10, 0.01, 0.08]])      # [T=1, F=4] m
+    speed = torch.tensor([[0.0, 0.0, 1.0, 0.0]])          # m/s
+    planted = L.planted_weight(height, speed, 0.025, 0.1)
+    assert planted[0, 0] > 0.5 and planted[0, 1] < 1e-6 and planted[0, 2] < 1e-6  # high or fast: not planted
+    w = L.support_weight(height, planted)
+    assert w[0, 0] == 1 and w[0, 1] < 1e-6 and w[0, 2] < 1e-6                    # lifted / swinging feet are free
+    lifted = torch.tensor([[0.05, 0.10, 0.06, 0.08]])      # all feet up: the lowest must still come down
+    w = L.support_weight(lifted, L.planted_weight(lifted, speed, 0.025, 0.1))
+    assert w[0, 0] == 1 and L.grounding_loss(lifted, w) > 0
+    assert L.grounding_loss(torch.tensor([[0.0, 0.10, 0.06, 0.08]]), w) < 1e-6  # the lowest on the ground (soft weights)
+    steps = torch.zeros(3, 1, 3)
+    steps[:, 0, 0] = torch.tensor([0.0, 0.01, 0.03])
+    assert torch.allclose(L.frame_speed(steps, 30)[:, 0], torch.tensor([0.3, 0.45, 0.6]))

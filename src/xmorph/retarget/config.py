@@ -51,6 +51,8 @@ class LossConfig:
     grounding: float = 10.0
     ee: float = 0.0
     ground_margin: float = 0.025          # σ of the soft contact rule (m)
+    contact_gate: str = "per_foot"        # per_foot: each target foot by its own height/speed; source: the paper's
+    contact_speed: float = 0.1            # u_c of the per-foot planted weight (m/s), as the Table-1 contact rule
     vel_deadzone: float = 0.075           # m/s, speed below which the velocity mapping is the identity
     src_vmax_percentile: float = 82.5     # speed percentile that maps source speed onto target speed
     dst_vmax_percentile: float = 99.0
@@ -131,6 +133,11 @@ PROFILE_LOSS_GAINS: dict[str, dict[str, float]] = {
     "quick": {"grounding": 10.0, "skating": 5.0, "joint_limits": 100.0},
 }
 
+# How the physics terms pick the target feet they act on (docs/retargeter.md, "Contact gating"):
+# per_foot — each target foot by its own height and speed; source — the paper's rule (any source contact
+# grounds every target foot).
+CONTACT_GATES = ("per_foot", "source")
+
 SECTIONS = {"model": ModelConfig, "loss": LossConfig, "train": TrainConfig}
 
 
@@ -171,6 +178,9 @@ def build_config(data: dict[str, Any] | None = None, *, task: str = "", profile:
             raise SpecError(file, dotted, "unknown section", closest(section, list(SECTIONS)))
         setattr(cfg, section, apply_mapping(getattr(cfg, section), {key: value}, file, section))
     _check_extra_losses(cfg.loss.extra, file)
+    if cfg.loss.contact_gate not in CONTACT_GATES:
+        raise SpecError(file, "retarget.loss.contact_gate", f"unknown value {cfg.loss.contact_gate!r}",
+                        f"valid: {', '.join(CONTACT_GATES)}")
     return cfg
 
 

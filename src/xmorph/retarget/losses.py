@@ -15,6 +15,7 @@ from tensordict import TensorDict
 from torch import nn
 from torchrl.objectives import LossModule
 
+from xmorph.errors import XMorphError
 from xmorph.motion.features import FeatureLayout, integrate_root
 from xmorph.retarget.config import LossConfig
 from xmorph.retarget.modules import RetargetNet
@@ -112,6 +113,31 @@ def skating_loss(foot_pos: torch.Tensor, weight: torch.Tensor, fps: float) -> to
     speed = (foot_pos[..., 1:, :, :2] - foot_pos[..., :-1, :, :2]).norm(dim=-1) * fps
     w = 0.5 * (weight[..., 1:, :] + weight[..., :-1, :])
     return (w * speed).sum() / w.sum().clamp(min=1e-6)
+
+
+def frame_speed(foot_pos: torch.Tensor, fps: float) -> torch.Tensor:
+    """Horizontal speed [..., T, F] (m/s) of points [..., T, F, 3]: the mean of the steps into and out of each
+    frame (one-sided at the two ends)."""
+    step = (foot_pos[..., 1:, :, :2] - foot_pos[..., :-1, :, :2]).norm(dim=-1) * fps
+    if step.shape[-2] == 0:
+        return torch.zeros_like(foot_pos[..., 0])
+    into = torch.cat([step[..., :1, :], step], dim=-2)
+    out = torch.cat([step, step[..., -1:, :]], dim=-2)
+    return 0.5 * (into + out)
+
+
+def planted_weight(height: torch.Tensor, speed: torch.Tensor, margin: float, contact_speed: float) -> torch.Tensor:
+    """Per-foot contact of a target foot from its own height and speed [..., T, F]:
+    :func:`soft_contact` (height) × exp(−(u/u_c)²), u_c = max(contact_speed, 1e-3) m/s — 1 for a foot that is
+    low and still (planted), ≈ 0 for a swinging or lifted foot."""
+    return soft_contact(height, margin) * torch.exp(-(speed / max(contact_speed, 1e-3)) ** 2)
+
+
+def support_weight(height: torch.Tensor, planted: torch.Tensor) -> torch.Tensor:
+    """Grounding weight [..., T, F]: max(planted, lowest), where lowest is 1 for the lowest foot of each frame —
+    every planted foot, and at least the lowest one, must be on the ground (so the target cannot float)."""
+    lowest = torch.nn.functional.one_hot(height.argmin(-1), height.shape[-1]).to(planted.dtype)
+    return torch.maximum(planted, lowest)
 
 
 def grounding_loss(foot_height: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
@@ -253,10 +279,18 @@ class RetargetLoss(LossModule):
             height = feet[..., 2] - self.clearance_target
             with torch.no_grad():
                 dst_contact = soft_contact(height, cfg.ground_margin)
+                if cfg.contact_gate == "source":  # the paper's rule: any source contact grounds every target foot
+                    ground_w = src_gate[..., None].expand_as(height)
+                elif cfg.contact_gate == "per_foot":  # each target foot by its own height and speed
+                    planted = planted_weight(height, frame_speed(feet, self.fps), cfg.ground_margin,
+                                             cfg.contact_speed)
+                    ground_w = src_gate[..., None] * support_weight(height, planted)
+                else:
+                    raise XMorphError(f"retarget loss.contact_gate={cfg.contact_gate!r}: use 'per_foot' or 'source'")
             if cfg.skating:
                 terms["loss_skating"] = cfg.skating * skating_loss(feet, dst_contact * src_gate[..., None], self.fps)
             if cfg.grounding:
-                terms["loss_grounding"] = cfg.grounding * grounding_loss(height, src_gate[..., None].expand_as(height))
+                terms["loss_grounding"] = cfg.grounding * grounding_loss(height, ground_w)
         if cfg.ee and net.ees["target"]:
             names_s, names_t = net.fk["source"].names, net.fk["target"].names
             src = local_src[..., [names_s.index(e) for e in net.ees["source"]], :].detach()

@@ -1,0 +1,67 @@
+"""End-effector agreement of a retargeted clip with its source (issue 5, loco-manipulation): when the source
+raises or reaches with a hand, does the corresponding target limb do the same?
+
+For each end-effector pair of the task (``task.end_effectors``: source point → target point) the point is
+expressed in its robot's heading frame (world position minus the root position, rotated by −heading yaw:
+x forward, y left, z up) and divided by that robot's ``nominal_base_height`` (a size unit, so a Go2 paw and
+a G1 hand are comparable). Per clip the mean is removed (only the motion counts, not where the limb sits);
+then, pooled over clips, the Pearson correlation of source vs target per axis (``x``, ``y``, ``z``), of all
+three axes together (``xyz``: the centred 3-D trajectories flattened) and the amplitude ratio
+``gain`` = RMS(target) / RMS(source) of the centred, size-normalised trajectories.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+
+from xmorph.errors import XMorphError
+from xmorph.motion.clip import MotionClip
+from xmorph.motion.features import heading_yaw
+from xmorph.motion.fk import clip_points
+
+AXES = ("x", "y", "z")
+
+
+def heading_frame_points(clip: MotionClip, spec, names: list[str]) -> np.ndarray:
+    """Points ``names`` of ``clip`` in the root's heading frame, in units of ``spec.nominal_base_height`` [T, K, 3]."""
+    world = clip_points(clip, spec, names, dtype=torch.float64)                     # [T, K, 3] m
+    rel = world - clip.root_pos.double()[:, None, :]
+    yaw = heading_yaw(clip.root_quat.double())
+    c, s = torch.cos(yaw)[:, None], torch.sin(yaw)[:, None]
+    local = torch.stack([c * rel[..., 0] + s * rel[..., 1], -s * rel[..., 0] + c * rel[..., 1], rel[..., 2]], -1)
+    return (local / float(spec.nominal_base_height)).numpy()
+
+
+def _pearson(a: np.ndarray, b: np.ndarray) -> float:
+    den = float(np.linalg.norm(a) * np.linalg.norm(b))
+    return float(a @ b / den) if den > 1e-12 else math.nan
+
+
+def ee_correlation(sources: list[MotionClip], targets: list[MotionClip], task) -> dict[str, dict[str, float]]:
+    """{"<source>→<target>": {x, y, z, xyz, gain}} per end-effector pair of ``task``, pooled over the clip pairs
+    (``sources[i]`` retargeted is ``targets[i]``); see the module docstring."""
+    if not task.end_effectors:
+        raise XMorphError(f"task {task.name!r} has no end_effectors: the EE correlation needs a loco-manipulation task")
+    if len(sources) != len(targets) or not sources:
+        raise XMorphError(f"need matching source/target clips, got {len(sources)} and {len(targets)}")
+    src_names = [p.source for p in task.end_effectors]
+    dst_names = [p.target for p in task.end_effectors]
+    centred = {"source": [], "target": []}
+    for s, t in zip(sources, targets):
+        if s.num_frames != t.num_frames:
+            raise XMorphError(f"{s.name}: source has {s.num_frames} frames, its retarget {t.num_frames}")
+        for side, clip, spec, names in (("source", s, task.source, src_names), ("target", t, task.target, dst_names)):
+            p = heading_frame_points(clip, spec, names)
+            centred[side].append(p - p.mean(0, keepdims=True))
+    src, dst = np.concatenate(centred["source"]), np.concatenate(centred["target"])   # [ΣT, K, 3]
+    out = {}
+    for k, (a, b) in enumerate(zip(src_names, dst_names)):
+        row = {axis: _pearson(src[:, k, i], dst[:, k, i]) for i, axis in enumerate(AXES)}
+        row["xyz"] = _pearson(src[:, k].reshape(-1), dst[:, k].reshape(-1))
+        rms_src = float(np.sqrt((src[:, k] ** 2).sum(-1).mean()))
+        row["gain"] = float(np.sqrt((dst[:, k] ** 2).sum(-1).mean())) / rms_src if rms_src > 1e-12 else math.nan
+        out[f"{a}→{b}"] = row
+    return out

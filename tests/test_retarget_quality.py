@@ -1,0 +1,55 @@
+"""End-effector trajectory correlation (xmorph.retarget.quality): heading-frame invariant, signed, NaN when still."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+
+from xmorph.errors import XMorphError
+from xmorph.motion.clip import MotionClip
+from xmorph.motion.rotations import quat_from_euler_zyx
+from xmorph.retarget.quality import ee_correlation
+from xmorph.spec.task import load_task
+
+T, FPS = 60, 30.0
+
+
+def posed(robot, joint: str, amplitude: float, phase: float = 0.0, yaw: float = 0.0, offset=(0.0, 0.0)):
+    """``robot`` in its default pose at the nominal height, ``joint`` swinging by ``amplitude`` rad at 1 Hz,
+    the root turned by ``yaw`` and moved by ``offset``."""
+    t = torch.arange(T, dtype=torch.float64) / FPS
+    q = torch.as_tensor(robot.default_pose, dtype=torch.float64).repeat(T, 1)
+    q[:, robot.joint_names.index(joint)] += amplitude * torch.sin(2 * math.pi * t + phase)
+    pos = torch.tensor([offset[0], offset[1], robot.nominal_base_height], dtype=torch.float64).repeat(T, 1)
+    quat = quat_from_euler_zyx(torch.tensor([[yaw, 0.0, 0.0]], dtype=torch.float64)).repeat(T, 1)
+    return MotionClip.from_arrays(q, pos, quat, robot=robot.name, joint_names=robot.joint_names, fps=FPS)
+
+
+@pytest.fixture(scope="module")
+def task():
+    return load_task("go2_locomanip")
+
+
+def test_ee_correlation_sign_and_heading_invariance(task):
+    src = posed(task.source, "left_shoulder_pitch_joint", 0.5)
+    same = ee_correlation([src], [posed(task.target, "FL_thigh_joint", 0.4)], task)
+    pair = next(k for k in same if k.startswith("left_hand"))
+    moved = ee_correlation([src], [posed(task.target, "FL_thigh_joint", 0.4, yaw=1.2, offset=(3.0, -2.0))], task)
+    for key in ("x", "z", "xyz", "gain"):                          # heading frame: root pose does not count
+        assert moved[pair][key] == pytest.approx(same[pair][key], abs=1e-6), key
+    flipped = ee_correlation([src], [posed(task.target, "FL_thigh_joint", 0.4, phase=math.pi)], task)
+    assert same[pair]["xyz"] > 0.5 and flipped[pair]["xyz"] < -0.5   # the paw moving against the hand
+    assert same[pair]["gain"] > 0
+
+
+def test_ee_correlation_still_target_and_bad_input(task):
+    src = posed(task.source, "left_shoulder_pitch_joint", 0.5)
+    still = ee_correlation([src], [posed(task.target, "FL_thigh_joint", 0.0)], task)
+    row = next(v for k, v in still.items() if k.startswith("left_hand"))
+    assert math.isnan(row["xyz"]) and row["gain"] < 1e-9
+    with pytest.raises(XMorphError, match="end_effectors"):
+        ee_correlation([src], [src], load_task("go2_locomotion"))
+    with pytest.raises(XMorphError, match="matching"):
+        ee_correlation([src], [], task)
