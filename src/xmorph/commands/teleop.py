@@ -72,7 +72,14 @@ def cmd_teleop(args) -> int:
                        skip_end_s=args.skip_end,
                        ignore_terminations=tuple(args.ignore_termination or TeleopConfig.ignore_terminations))
     source = Source(args.source, parse_stalls(args.stall), encoding=args.encoding)
-    result = teleop(retargeter, policy, source, cfg, viewer=args.viewer)
+    status = logging.getLogger("xmorph.teleop")
+    every = max(1, int(round(10.0 / policy.layout["control_dt"])))
+
+    def progress(tick: int, elapsed: float, mode: str) -> None:      # a status line every 10 s
+        if tick and tick % every == 0:
+            status.info("t=%.1f s: %d steps (%.1f Hz), stream %s", elapsed, tick, tick / elapsed, mode)
+
+    result = teleop(retargeter, policy, source, cfg, viewer=args.viewer, progress=progress)
     if args.video:
         result["video"] = write_video(result, args.video, progress=not args.json)
     executed, reference = result.pop("clips")
