@@ -19,7 +19,8 @@ from xmorph.spec.yaml_io import write_text_atomic
 MEDIA = "report"          # folder under OUT
 VIDEO_SECONDS = 4.0       # length of the source | raw | corrected video (s)
 VIDEO_SIZE = (240, 180)   # pixels per panel
-VIDEO_FPS = 15.0          # frames/s (half the clips' rate: half the rendering time)
+VIDEO_FPS = 10.0          # frames/s (a third of the clips' rate: a third of the rendering time)
+CURVE_DPI = 80
 # training stage → (metrics file in its directory, x key, the curves to draw, in order)
 CURVES = {
     "retarget_train": ("metrics.jsonl", "step", ["loss_total", "val_total", "loss_rec", "loss_retar_vel", "corr_vx",
@@ -85,7 +86,7 @@ def learning_curves(report: dict, out: Path) -> tuple[dict[str, str], dict[str, 
         png = out / MEDIA / f"{Path(report['dirs'][stage]).name}.png"
         try:
             if _stale(png, metrics):
-                plot_curves(_rows(metrics), x, keys, png, title=f"{stage} ({report['recipe']})")
+                plot_curves(_rows(metrics), x, keys, png, title=f"{stage} ({report['recipe']})", dpi=CURVE_DPI)
             made[stage] = png.relative_to(out).as_posix()
         except ValueError as exc:  # a run too short to log a row
             missing[stage] = str(exc)

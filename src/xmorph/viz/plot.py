@@ -106,8 +106,11 @@ def plot_curves(rows: list[dict], x: str, keys: list[str], out: str | Path, titl
         raise ValueError(f"no row holds {x!r} and any of {keys}")
     cols = min(len(series), 3)
     nrows = -(-len(series) // cols)
-    fig = Figure(figsize=(WIDTH, 2.4 * nrows), dpi=dpi, layout="constrained")
-    axes = fig.subplots(nrows, cols, squeeze=False).ravel()
+    height = 2.4 * nrows + 0.4
+    fig = Figure(figsize=(WIDTH, height), dpi=dpi)   # fixed margins (inches): a constrained layout costs ~1 s a figure
+    axes = fig.subplots(nrows, cols, squeeze=False, gridspec_kw=dict(left=0.06, right=0.98, bottom=0.5 / height,
+                                                                      top=1 - 0.75 / height, wspace=0.25, hspace=0.55)
+                        ).ravel()
     for ax, (key, pts) in zip(axes, series):
         ax.plot(pts[:, 0], pts[:, 1], lw=1.2, marker="." if len(pts) < 30 else None)
         ax.set_title(key, fontsize=9)
