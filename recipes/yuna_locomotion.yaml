@@ -16,6 +16,8 @@ track:
   env:
     num_envs: 256
     episode_s: 10.0
+    kp: 100.0                    # the authors' Yuna RL position gain (yuna_rough: Kp 100). At the spec's Kp 300,
+    kd: 2.0                      # exploration noise (std 0.2) costs 13x more joint_acc penalty (see NOTES.md)
     action_clip: 10.0
     observation_noise: false
     undesired_contact_bodies: [base, "base_.*_shoulder"]

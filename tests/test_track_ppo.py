@@ -54,10 +54,19 @@ def test_unknown_profile_is_a_spec_error():
         load_track_config("recipes/go2_locomotion.yaml", profile="fast")
 
 
-@pytest.mark.skipif(not __import__("os").environ.get("XMORPH_SLOW"), reason="multi-process collectors: ~45 s; XMORPH_SLOW=1")
-def test_ppo_multiprocess_collectors(tmp_path):
+def _multiprocess_run(tmp_path, start_method):
     from xmorph.track.ppo import train_teacher
 
-    tiny = {**TINY, "ppo": {**TINY["ppo"], "collectors": 2}}
+    tiny = {**TINY, "ppo": {**TINY["ppo"], "collectors": 2, "start_method": start_method}}
     r = train_teacher(load_track_config("recipes/go2_locomotion.yaml", overrides=tiny), tmp_path, iterations=2, progress=False)
-    assert r["iterations"] == 2 and r["last"]["frames"] == 8 * 6
+    assert r["iterations"] == 2 and r["last"]["frames"] == 8 * 6       # 2 workers × 4 worlds × 6 steps
+
+
+def test_ppo_multiprocess_collectors_fork(tmp_path):
+    """2 TorchRL collector worker processes (MultiSyncCollector, forked: they start in < 1 s)."""
+    _multiprocess_run(tmp_path, "fork")
+
+
+@pytest.mark.skipif(not __import__("os").environ.get("XMORPH_SLOW"), reason="spawned workers: ~50 s; XMORPH_SLOW=1")
+def test_ppo_multiprocess_collectors_spawn(tmp_path):
+    _multiprocess_run(tmp_path, "spawn")

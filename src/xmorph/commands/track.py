@@ -25,6 +25,8 @@ def cmd_bench_env(args) -> int:
     table.add_row("env steps/s (random actions)", f"{result['env_steps_per_s']:,.0f}")
     table.add_row("raw mujoco.batch steps/s", f"{result['raw_steps_per_s']:,.0f}")
     table.add_row("ratio env / raw", f"{result['ratio']:.2f}")
+    table.add_row("raw steps/s, same random targets", f"{result['raw_random_targets_steps_per_s']:,.0f}")
+    table.add_row("ratio env / raw (same targets)", f"{result['ratio_same_targets']:.2f}")
     for k, v in result.get("breakdown_ms_per_step", {}).items():
         table.add_row(f"ms/step: {k}", f"{v:.2f}")
     emit(result, args.json, table)

@@ -1,9 +1,12 @@
 """``xmorph bench env``: tracking-env steps/s with random actions vs raw ``mujoco.batch`` stepping.
 
 The raw figure steps the same compiled model (same N, threads and decimation) with
-``Batch.step(nstep=decimation, stage=mjSTAGE_POS)`` and nothing else; the ratio env/raw is the fraction
-of time the env spends inside MuJoCo. Runs alternate (raw, env, raw, env, …) and the best of each is kept,
-so a shared, noisy machine affects both alike.
+``Batch.step(nstep=decimation, stage=mjSTAGE_POS)`` and nothing else, the servo targets held at the reset
+pose (``ratio``). A second raw figure writes the same kind of random targets the env gets (q0 + s·U(−1, 1))
+before each step (``ratio_same_targets``): random targets make MuJoCo itself slower (more contact changes and
+solver iterations), so ``ratio`` mixes the env's overhead with a heavier physics workload, while
+``ratio_same_targets`` isolates the overhead. Runs alternate (raw, raw random, env, …) and the best of each is
+kept, so a shared, noisy machine affects all alike.
 
 The breakdown times the parts *inside* real ``step_and_maybe_reset`` calls (exclusive times: a reference
 gather made while computing a reward counts as ``references``, not ``rewards``); ``torchrl_and_rest`` is the
@@ -35,10 +38,12 @@ def bench_env(recipe: str, robot: str | None = None, num_envs: int = 256, steps:
     env = TrackingEnv(cfg, seed=0)
     n, dec = env.N, env.decimation
     stage = mujoco.mjtStage.mjSTAGE_POS.value
-    raw_times, env_times = [], []
+    raw_times, rand_times, env_times = [], [], []
     action = torch.zeros(n, env.spec.num_joints)
     td = env.reset()
     gen = torch.Generator().manual_seed(0)
+    q0, scale = env.default_pose.double().numpy(), env.action_scale.double().numpy()
+    targets = np.random.default_rng(0)
     resets = 0
     for _ in range(repeats):
         env.reset()
@@ -46,6 +51,12 @@ def bench_env(recipe: str, robot: str | None = None, num_envs: int = 256, steps:
         for _ in range(steps):
             env.batch.step(nstep=dec, stage=stage)
         raw_times.append(time.perf_counter() - start)
+        env.reset()
+        start = time.perf_counter()
+        for _ in range(steps):
+            env._ctrl[:, env.act_index] = q0 + scale * targets.uniform(-1, 1, (n, len(q0)))
+            env.batch.step(nstep=dec, stage=stage)
+        rand_times.append(time.perf_counter() - start)
         td = env.reset()
         start = time.perf_counter()
         for _ in range(steps):
@@ -54,9 +65,11 @@ def bench_env(recipe: str, robot: str | None = None, num_envs: int = 256, steps:
             resets += bool(nxt["next", "done"].any())
         env_times.append(time.perf_counter() - start)
     raw = n * steps / min(raw_times)
+    raw_rand = n * steps / min(rand_times)
     env_rate = n * steps / min(env_times)
     result = {"robot": env.spec.name, "num_envs": n, "decimation": dec, "threads": env.batch.nthread,
               "steps": steps, "env_steps_per_s": env_rate, "raw_steps_per_s": raw, "ratio": env_rate / raw,
+              "raw_random_targets_steps_per_s": raw_rand, "ratio_same_targets": env_rate / raw_rand,
               "physics_steps_per_s_raw": raw * dec, "torch_threads": torch.get_num_threads(),
               "env_torch_threads": cfg.env.torch_threads, "steps_with_resets": resets / (repeats * steps)}
     if profile_terms:

@@ -98,6 +98,8 @@ class PPOCfg:
     init_std: float = 1.0
     hidden: list[int] = field(default_factory=lambda: [512, 256, 128])
     collectors: int = 1                # >1: TorchRL multi-process collector, num_envs split between them
+    start_method: str = "spawn"        # collector workers: spawn (TorchRL's default) | fork (Linux: starts in < 1 s,
+                                       # re-imports nothing) | forkserver
     save_every: int = 50
     time_limit_s: float = 0.0          # stop after this wall time (0: none)
     threads: int = 0                   # torch threads for the whole run (0: leave as is; 1 on a small, shared CPU)
@@ -157,6 +159,7 @@ TOP_KEYS = ("robot", "references", "env", "prior", "observations", "rewards", "t
             "student")
 GROUPS = ("policy", "privileged")
 SCHEDULES = ("linear", "exp", "cosine", "constant")
+START_METHODS = ("spawn", "fork", "forkserver")
 RANDOMISATION_KEYS = ("friction", "base_mass_offset", "base_mass_scale", "link_mass_scale", "com_offset", "kp_scale",
                       "kd_scale", "push_interval_s", "push_lin_vel", "push_ang_vel", "force_interval_s",
                       "external_force", "external_torque", "force_interval_s", "mount_offset", "mount_body")
@@ -236,6 +239,9 @@ def track_config(data: dict, file: str = "<recipe>", overrides: dict | None = No
         student=apply_mapping(StudentCfg(), data.get("student"), file, "track.student"),
         plugins=loaded_plugins(),  # their terms: re-imported by envs in workers and from checkpoints
     )
+    if cfg.ppo.start_method not in START_METHODS:
+        raise SpecError(file, "track.ppo.start_method", f"unknown start method {cfg.ppo.start_method!r}",
+                        closest(cfg.ppo.start_method, list(START_METHODS)))
     if cfg.student.history < 1:
         raise SpecError(file, "track.student.history", f"history {cfg.student.history} < 1",
                         "1 = the current observation only")

@@ -8,7 +8,7 @@ joint trajectory (one frame per control step; frame t pairs with reference frame
 it survived. Pooled values are frame-weighted over clips (RMSEs: root of the frame-weighted mean square).
 
 Policies: a student run (``--stage student``; its checkpoint holds the config) or a teacher run (needs
-the recipe it was trained with, and the same number of clips: its privileged inputs include the clip id).
+the recipe it was trained with; any clips: its privileged ``motion_id`` is a per-clip descriptor).
 """
 
 from __future__ import annotations

@@ -174,6 +174,8 @@ def _train_teacher(cfg, out_dir, iterations, resume, clips, wandb_mode, progress
     if k == 1:
         collector = Collector(env, actor, frames_per_batch=frames, total_frames=-1, auto_register_policy_transforms=False)
     else:  # worker processes, each with its own batched env of n_env / k worlds
+        # TorchRL starts its workers with the global multiprocessing start method (spawn unless set)
+        torch.multiprocessing.set_start_method(p.start_method, force=True)
         makers = [partial(make_env, cfg, clips, per, p.seed + 1000 * i, start_it * p.steps_per_env) for i in range(k)]
         collector = Collector(makers, actor, backend="process", num_collectors=k, sync=True, frames_per_batch=frames,
                               total_frames=-1, auto_register_policy_transforms=False)
