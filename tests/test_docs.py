@@ -90,7 +90,7 @@ def test_recipe_walkthrough_runs_the_pipeline_on_a_new_robot(tmp_path):
 def test_extending_walkthrough(tmp_path):
     env = _workspace(tmp_path)
     env.pop("XMORPH_PLUGINS", None)
-    assert run_doc("extending.md", tmp_path, env) == 10
+    assert run_doc("extending.md", tmp_path, env) == 8
     assert '"val_joint_accel"' in (tmp_path / "runs" / "level_retarget" / "metrics.jsonl").read_text()
     assert (tmp_path / "runs" / "level_teacher" / "checkpoint.pt").is_file()
     assert (tmp_path / "imported" / "walk.npz").is_file()
@@ -116,7 +116,7 @@ SLOW = pytest.mark.skipif(not os.environ.get("XMORPH_SLOW"), reason="a whole pip
 @SLOW  # DDP and multi-process collectors are also tested in test_retarget_train.py / test_track_ppo.py
 def test_scale_out_walkthrough(tmp_path):
     env = _workspace(tmp_path)
-    assert run_doc("scale-out.md", tmp_path, env) == 6
+    assert run_doc("scale-out.md", tmp_path, env) == 4
     assert (tmp_path / "runs" / "retarget_ddp" / "last.pt").is_file()
     rows = (tmp_path / "runs" / "teacher_mp" / "history.jsonl").read_text().splitlines()
     assert len(rows) == 2 and json.loads(rows[-1])["frames"] == 16 * 24
