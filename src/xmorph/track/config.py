@@ -147,7 +147,6 @@ class TrackConfig:
     ppo: PPOCfg
     file: str = ""
     student: StudentCfg = field(default_factory=StudentCfg)
-    plugins: list[str] = field(default_factory=list)   # plug-ins imported when it was built (xmorph.plugins)
 
     @classmethod
     def from_mapping(cls, mapping: dict, file: str = "<recipe>", key: str = "track") -> "TrackConfig":
@@ -237,8 +236,10 @@ def track_config(data: dict, file: str = "<recipe>", overrides: dict | None = No
         ppo=apply_mapping(PPOCfg(), data.get("ppo"), file, "track.ppo"),
         file=file,
         student=apply_mapping(StudentCfg(), data.get("student"), file, "track.student"),
-        plugins=loaded_plugins(),  # their terms: re-imported by envs in workers and from checkpoints
     )
+    # the plug-ins imported when it was built (xmorph.plugins): TrackingEnv re-imports them in spawned workers
+    # and from checkpoints. An attribute, not a field: pickled with the config, not part of the stage hash.
+    cfg.plugins = loaded_plugins()
     if cfg.ppo.start_method not in START_METHODS:
         raise SpecError(file, "track.ppo.start_method", f"unknown start method {cfg.ppo.start_method!r}",
                         closest(cfg.ppo.start_method, list(START_METHODS)))
