@@ -418,7 +418,7 @@ class _Log:
     reference: list[Pose] = field(default_factory=list)
     active: list[bool] = field(default_factory=list)
     segment: list[int] = field(default_factory=list)
-    tick_ms: dict = field(default_factory=lambda: {k: [] for k in STAGES})
+    tick_ms: dict = field(default_factory=lambda: {k: [] for k in ("reference_assembly", "policy", "physics_step", "total")})
     frame_ms: dict = field(default_factory=lambda: {"receive_decode": [], "causal_retargeter": []})
     frame_tick: list[int] = field(default_factory=list)
 
@@ -492,52 +492,59 @@ def _run(retargeter, policy, source, cfg, viewer, progress) -> dict:
         poses, _ = player.window(start)
         tracker.place(tracker.library(poses))
         tick, segment, pending = 0, 0, False
-        while cfg.duration_s is None or time.perf_counter() - start < cfg.duration_s:
-            t_start = t0 = time.perf_counter()
-            n_before = counts["received"]
-            while (payload := source.recv_nowait()) is not None:
-                take(payload, tick, t0)
-                t0 = time.perf_counter()        # the next message's receive starts here
-            t_recv = time.perf_counter()
-            if counts["received"] > n_before:
-                last_arrival = counts["last_arrival"] = t_recv
-            elif t_recv - last_arrival >= cfg.stop_after(source.replay_done()):
-                player.event(t_recv, "stop", f"no frame for {t_recv - last_arrival:.2f} s: ending the run", logging.INFO)
-                break
-            poses, active = player.window(t_recv)
-            library = tracker.library(poses)
-            t_ref = time.perf_counter()
-            action = tracker.act()
-            t_pol = time.perf_counter()
-            fired = tracker.step(action, library)
-            rec.executed.append(tracker.state())
-            rec.reference.append(poses[1])
-            t_phys = time.perf_counter()
-            if fired:
-                falls.append({"t_s": round(t_phys - start, 3), "terms": fired, "segment": segment})
-                player.event(t_phys, "fall", f"{', '.join(fired)}: the robot is placed back on the reference")
-                tracker.place(library)
-                active = False
-            if active:
-                segment, pending = segment + pending, False
-            pending = pending or not active
-            rec.active.append(active)
-            rec.segment.append(segment if active else -1)
-            for k, v in (("reference_assembly", t_ref - t_recv), ("policy", t_pol - t_ref),
-                         ("physics_step", t_phys - t_pol), ("total", t_phys - t_start)):
-                rec.tick_ms[k].append(1000 * v)
-            if view is not None:
-                view.sync()
-            if progress is not None:
-                progress(tick, t_phys - start, player.mode)
-            tick += 1
-            next_tick += dt
-            wait = next_tick - time.perf_counter()
-            if wait > 0:
-                time.sleep(wait)
-            elif wait < -dt:                    # more than a step behind: count it, do not try to catch up
-                counts["overruns"] += 1
-                next_tick = time.perf_counter()
+        try:
+            while cfg.duration_s is None or time.perf_counter() - start < cfg.duration_s:
+                t_start = t0 = time.perf_counter()
+                n_before = counts["received"]
+                while (payload := source.recv_nowait()) is not None:
+                    take(payload, tick, t0)
+                    t0 = time.perf_counter()        # the next message's receive starts here
+                t_recv = time.perf_counter()
+                if counts["received"] > n_before:
+                    last_arrival = counts["last_arrival"] = t_recv
+                elif t_recv - last_arrival >= cfg.stop_after(source.replay_done()):
+                    player.event(t_recv, "stop", f"no frame for {t_recv - last_arrival:.2f} s: ending the run", logging.INFO)
+                    break
+                poses, active = player.window(t_recv)
+                library = tracker.library(poses)
+                t_ref = time.perf_counter()
+                action = tracker.act()
+                t_pol = time.perf_counter()
+                fired = tracker.step(action, library)
+                rec.executed.append(tracker.state())
+                rec.reference.append(poses[1])
+                t_phys = time.perf_counter()
+                if fired:
+                    falls.append({"t_s": round(t_phys - start, 3), "terms": fired, "segment": segment})
+                    player.event(t_phys, "fall", f"{', '.join(fired)}: the robot is placed back on the reference")
+                    tracker.place(library)
+                    active = False
+                if active:
+                    segment, pending = segment + pending, False
+                pending = pending or not active
+                rec.active.append(active)
+                rec.segment.append(segment if active else -1)
+                for k, v in (("reference_assembly", t_ref - t_recv), ("policy", t_pol - t_ref),
+                             ("physics_step", t_phys - t_pol), ("total", t_phys - t_start)):
+                    rec.tick_ms[k].append(1000 * v)
+                if view is not None:
+                    view.sync()
+                if progress is not None:
+                    progress(tick, t_phys - start, player.mode)
+                tick += 1
+                next_tick += dt
+                wait = next_tick - time.perf_counter()
+                if wait > 0:
+                    time.sleep(wait)
+                elif wait < -dt:                    # more than a step behind: count it, do not try to catch up
+                    counts["overruns"] += 1
+                    next_tick = time.perf_counter()
+        except KeyboardInterrupt:               # Ctrl-C ends the run like the source stopping
+            player.event(time.perf_counter(), "stop", "interrupted (Ctrl-C): ending the run", logging.INFO)
+            n = min(len(rec.executed), len(rec.reference), len(rec.segment), *(len(v) for v in rec.tick_ms.values()))
+            for rows in (rec.executed, rec.reference, rec.active, rec.segment, *rec.tick_ms.values()):
+                del rows[n:]
+            tick = n
         wall = time.perf_counter() - start
     finally:
         source.close()
@@ -549,6 +556,8 @@ def _run(retargeter, policy, source, cfg, viewer, progress) -> dict:
 def _summarise(rec: _Log, falls, counts, player, tracker, retargeter, cfg, delay, ticks, wall) -> dict:
     from xmorph.track.evaluate import Rollout, score
 
+    if not rec.executed:
+        raise XMorphError("the run ended before its first control step")
     spec, dt = tracker.spec, tracker.dt
     fps = 1.0 / dt
     segs = np.asarray(rec.segment)
