@@ -19,6 +19,9 @@ For every clip (and pooled over all frames of all clips) it prints:
   feet move in lock-step with the source steps).
 - **Table 1** reference metrics of the raw retargeter output (``reference_metrics_batch``, pooled), next to the
   paper's raw row for Go2 locomotion; per clip, ``slip`` (foot slip, cm/s) and ``float`` (floating error, cm).
+- **support**: the Table-1 metrics only look at feet near the ground, so a robot hovering above it scores
+  well. ``low`` = median over frames of the lowest foot's contact-surface height (cm), ``grounded`` =
+  fraction of frames whose lowest foot is within ``near_ground_height`` (2.5 cm) of the ground.
 - **limits**: joint-limit violations of the network output before the inference clamp (``meta['clamped']``,
   joint-frames) and of the saved clips (``MotionClip.limit_violations``).
 - **end effectors** (loco-manipulation tasks only): ``xmorph.retarget.quality.ee_correlation`` of the source
@@ -68,6 +71,14 @@ def foot_heights(clip, spec) -> np.ndarray:
     from xmorph.motion.fk import clip_points
 
     return clip_points(clip, spec, spec.feet, dtype=torch.float64)[..., 2].numpy()  # [T, K] m
+
+
+def lowest_foot_height(clip, spec) -> np.ndarray:
+    """Contact-surface height (m) of the lowest foot per frame [T] (the Table-1 foot model)."""
+    from xmorph.metrics.common import foot_track
+    from xmorph.metrics.params import ReferenceMetricParams
+
+    return foot_track(clip, spec, ReferenceMetricParams()).height.min(dim=1).values.numpy()
 
 
 def dominant_freq(x: np.ndarray, fps: float, lo: float = 0.4, hi: float = 4.0) -> tuple[float, float]:
@@ -173,9 +184,18 @@ def main(argv=None) -> int:
     pool["windows"] = sum(r["windows"] for r in rows)
     pool["clamped"] = sum(r["clamped"] for r in rows)
     pool["limit_violations"] = sum(r["limit_violations"] for r in rows)
+    from xmorph.metrics.params import ReferenceMetricParams
+
+    near = ReferenceMetricParams().near_ground_height  # m
+    lows = []
     for row, r in zip(rows, out):
         m = reference_metrics(r, dst_spec)
         row["slip"], row["float"] = m["foot_slip"], m["floating_err"]
+        low = lowest_foot_height(r, dst_spec)
+        row["low"], row["grounded"] = 100 * float(np.median(low)), float(np.mean(low <= near))
+        lows.append(low)
+    low = np.concatenate(lows)
+    pool["low"], pool["grounded"] = 100 * float(np.median(low)), float(np.mean(low <= near))
     ee = None
     if net.task.end_effectors:
         from xmorph.retarget.quality import ee_correlation
@@ -195,7 +215,7 @@ def main(argv=None) -> int:
         print()
         return 0
     cols = ["clip", "frames", "vx", "yaw", "vx_s", "yaw_s", "f_ratio", "f_ok", "lock", "windows", "slip", "float",
-            "clamped"]
+            "low", "grounded", "clamped"]
     print(f"retarget quality — {meta['task']}, checkpoint {args.checkpoint} (step {meta.get('step')}), "
           f"*_s = {k}-frame moving average")
     print("  ".join(f"{c:>16}" if c == "clip" else f"{c:>8}" for c in cols))
