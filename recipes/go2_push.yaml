@@ -16,11 +16,11 @@ downstream:
     seconds: 4.0
     params: {limb: FR_paw, count: 1, x: 0.2, y: 0.0, z: 0.1}
   priors:
-    action: {schedule: linear, iterations: 30}
-    shaping: {iterations: 30, rewards: {joint_pos_imitation: {weight: 1.0, sigma: 0.3},
+    action: {schedule: linear, iterations: 25}
+    shaping: {iterations: 25, rewards: {joint_pos_imitation: {weight: 1.0, sigma: 0.3},
                                         ee_pos_imitation: {weight: 2.0, sigma: 0.1}}}
-    warmstart: {iterations: 30}
-  train: {iterations: 50, seeds: 3}
+    warmstart: {iterations: 25}
+  train: {iterations: 40, seeds: 3}
   eval: {worlds: 32}
 track:
   robot: go2
