@@ -169,3 +169,15 @@ def test_old_checkpoint_configs_get_new_fields():
     del cfg.__dict__["student"]
     cfg = _upgrade(cfg)
     assert cfg.student.buffer_iterations == 4 and cfg.student.history == 1
+
+
+def test_eval_windows_cut_clips_into_episodes():
+    from xmorph.spec import load_robot
+    from xmorph.track.evaluate import windows
+    from xmorph.track.reference import synthetic_clip
+
+    clip = synthetic_clip(load_robot("go2"), "walk", 25.0, 50.0, name="walk").slice(0, 1250)
+    w = windows([clip], 10.0)
+    assert [c.name for c in w] == ["walk@0s", "walk@10s", "walk@20s"] and [c.num_frames for c in w] == [500, 500, 250]
+    assert torch.equal(w[1].joint_pos[0], clip.joint_pos[500])
+    assert [c.num_frames for c in windows([clip.slice(0, 1100)], 10.0)] == [500, 500]    # a 2 s tail is dropped

@@ -90,6 +90,7 @@ def cmd_eval_tracker(args) -> int:
     if bool(args.policy) == bool(args.compare):
         raise XMorphError("give --policy RUN (one tracker) or --compare RUN_UNCORRECTED RUN_CORRECTED")
     common = dict(randomise=args.randomise, seed=args.seed, skip_start_s=args.skip_start, skip_end_s=args.skip_end,
+                  window_s=args.window,
                   recipe=args.recipe, profile=args.profile)
     if args.compare:
         result = compare_trackers(args.compare[0], args.compare[1], args.refs, **common)
@@ -134,6 +135,8 @@ def add_eval_tracker(eval_subparsers) -> None:
     p.add_argument("--refs", default=None, help="folder of .npz reference clips (default: the recipe's held-out split)")
     p.add_argument("--randomise", action="store_true", help="domain randomisation and observation noise on")
     p.add_argument("--video", default=None, help="write worst | best clip (executed, reference ghost) to .mp4/.gif")
+    p.add_argument("--window", type=float, default=0.0,
+                   help="cut every clip into episodes of this many seconds (e.g. 10), each started from its reference")
     p.add_argument("--skip-start", type=float, default=0.0, help="seconds left out at the start of each clip")
     p.add_argument("--skip-end", type=float, default=0.0, help="seconds left out at the end of each clip")
     p.add_argument("--recipe", default=None, help="for a teacher run: the recipe it was trained with")

@@ -6,6 +6,9 @@ randomisation is on and the student sees its observation noise; off, both are of
 joint trajectory (one frame per control step; frame t pairs with reference frame t) is scored by
 :func:`xmorph.metrics.tracking.tracking_metrics` against the reference at the control rate, over the frames
 it survived. Pooled values are frame-weighted over clips (RMSEs: root of the frame-weighted mean square).
+``window_s`` > 0 cuts every clip into consecutive windows of that length (a last, shorter window is kept if it
+is at least half as long), each its own episode (``clip@start_s``): long clips become the issue's "10 s
+episodes", and a fall ends only its window.
 
 Policies: a student run (``--stage student``; its checkpoint holds the config) or a teacher run (needs
 the recipe it was trained with; any clips: its privileged ``motion_id`` is a per-clip descriptor).
@@ -250,18 +253,33 @@ def score(rollouts: list[Rollout], spec, skip_start_s: float = 0.0, skip_end_s: 
     return {"clips": rows, "pooled": pooled}
 
 
+def windows(clips: list[MotionClip], window_s: float) -> list[MotionClip]:
+    """Each clip cut into consecutive ``window_s`` windows named ``name@start_s`` (see the module docstring)."""
+    out = []
+    for c in clips:
+        n = max(2, int(round(window_s * c.fps)))
+        for a in range(0, c.num_frames, n):
+            if c.num_frames - a >= max(2, n // 2) or a == 0:
+                w = c.slice(a, min(a + n, c.num_frames))
+                w.name = f"{c.name}@{a / c.fps:.0f}s"
+                out.append(w)
+    return out
+
+
 def evaluate_tracker(run, refs=None, randomise: bool = False, recipe=None, profile=None, seed: int = 0,
                      skip_start_s: float = 0.0, skip_end_s: float = 0.0, video: str | Path | None = None,
-                     video_size: tuple[int, int] = (320, 240)) -> dict:
+                     video_size: tuple[int, int] = (320, 240), window_s: float = 0.0) -> dict:
     """Table 2 metrics of the tracker ``run`` on ``refs`` (see the module docstring)."""
     from xmorph.spec import load_robot
 
     policy = load_policy(run, recipe, profile)
     spec = load_robot(policy.cfg.robot)
     clips, source = load_refs(refs, policy.cfg, spec)
+    if window_s > 0:
+        clips = windows(clips, window_s)
     ros = rollout(policy, clips, randomise=randomise, seed=seed)
     result = {"policy": str(run), "kind": policy.kind, "robot": spec.name, "refs": source, "randomise": randomise,
-              "prior": 0.0, **score(ros, spec, skip_start_s, skip_end_s)}
+              "prior": 0.0, "window_s": window_s, **score(ros, spec, skip_start_s, skip_end_s)}
     if video:
         result["video"] = write_best_worst(ros, video, size=video_size)
     return result
@@ -310,12 +328,12 @@ def write_best_worst(rollouts: list[Rollout], out: str | Path, size: tuple[int, 
 
 # ----------------------------------------------------------------------------------------- ablation
 def compare_trackers(run_a, run_b, refs=None, randomise: bool = False, seed: int = 0, skip_start_s: float = 0.0,
-                     skip_end_s: float = 0.0, recipe=None, profile=None) -> dict:
+                     skip_end_s: float = 0.0, recipe=None, profile=None, window_s: float = 0.0) -> dict:
     """Paper Table 2 layout: tracker A (uncorrected references) vs B (corrected), same reference stream.
 
     Relative improvement = (A − B) / A; ``goal_met`` compares it with the paper's (joint MAE, yaw rate, foot slip)."""
-    a = evaluate_tracker(run_a, refs, randomise, recipe, profile, seed, skip_start_s, skip_end_s)
-    b = evaluate_tracker(run_b, refs, randomise, recipe, profile, seed, skip_start_s, skip_end_s)
+    a = evaluate_tracker(run_a, refs, randomise, recipe, profile, seed, skip_start_s, skip_end_s, window_s=window_s)
+    b = evaluate_tracker(run_b, refs, randomise, recipe, profile, seed, skip_start_s, skip_end_s, window_s=window_s)
     if a["robot"] != b["robot"]:
         raise XMorphError(f"--compare: {run_a} tracks {a['robot']}, {run_b} {b['robot']}")
     rows = {}
