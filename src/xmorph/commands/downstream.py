@@ -76,11 +76,12 @@ def cmd_eval_task(args) -> int:
             videos[prior] = render_success(best["recipe"], best["profile"], best["dir"],
                                            Path(args.video) / f"{prior}.gif") | {"run": best["dir"]}
     table = Table(title=f"{first['recipe']}: final policy (λ = 0, mean action) and training, mean ± 95 % CI over seeds")
-    for col in ("prior", "seeds", "env steps", "eval success", "eval task return", "first success (steps)",
-                "first success λ=0 (steps)"):
+    for col in ("prior", "seeds", "env steps", "eval success", "eval fell", "eval steps to goal", "eval task return",
+                "first success (steps)", "first success λ=0 (steps)"):
         table.add_column(col, justify="right")
     for prior, v in variants.items():
         table.add_row(prior, str(len(v["seeds"])), f"{v['env_steps']:,}", _pm(v["eval_success"], v["eval_success_ci95"]),
+                      _pm(v["eval_fell"], v["eval_fell_ci95"]), _pm(v["eval_steps_to_goal"], v["eval_steps_to_goal_ci95"], 1),
                       _pm(v["eval_return"], v["eval_return_ci95"]),
                       _pm(v["first_success_steps"], v["first_success_ci95"], 0) + f" ({v['seeds_with_success']}/"
                       f"{len(v['seeds'])})",

@@ -67,6 +67,8 @@ def summarise(runs: dict[str, list[dict]]) -> dict:
         first0 = [first_success(r["history"], unassisted=True) for r in recs]
         succ = mean_ci([r["eval"]["success_rate"] for r in recs])
         ret = mean_ci([r["eval"]["task_return"] for r in recs])
+        fell = mean_ci([r["eval"]["fell"] for r in recs])
+        to_goal = mean_ci([r["eval"]["steps_to_goal"] for r in recs])
         steps = mean_ci(first)
         steps0 = mean_ci(first0)
         variants[prior] = {
@@ -74,6 +76,8 @@ def summarise(runs: dict[str, list[dict]]) -> dict:
             "env_steps": max(r["history"][-1]["env_steps"] for r in recs if r["history"]),
             "eval_success": succ[0], "eval_success_ci95": succ[1], "eval_return": ret[0], "eval_return_ci95": ret[1],
             "eval_success_per_seed": [r["eval"]["success_rate"] for r in recs],
+            "eval_fell": fell[0], "eval_fell_ci95": fell[1], "eval_steps_to_goal": to_goal[0],
+            "eval_steps_to_goal_ci95": to_goal[1],
             "first_success_steps": steps[0], "first_success_ci95": steps[1],
             "seeds_with_success": int(sum(not math.isnan(x) for x in first)),
             "first_success_unassisted_steps": steps0[0], "first_success_unassisted_ci95": steps0[1],
