@@ -34,6 +34,8 @@ def add_eval_task(eval_subparsers) -> None:
     p.add_argument("root", help="a `xmorph train task --out` folder (<prior>/seed<k>/)")
     p.add_argument("--plot", default=None, help="learning curves (.png; default ROOT/curves.png)")
     p.add_argument("--video", default=None, help="a folder: one GIF of a successful episode per variant")
+    p.add_argument("--reevaluate", action="store_true",
+                   help="evaluate every run's final checkpoint again (current success definition) and update run.json")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_eval_task)
 
@@ -64,6 +66,8 @@ def cmd_eval_task(args) -> int:
     from xmorph.downstream.report import load_runs, plot_curves, render_success, summarise
 
     runs = load_runs(args.root)
+    if args.reevaluate:
+        reevaluate(runs)
     variants = summarise(runs)
     plot = Path(args.plot or Path(args.root) / "curves.png")
     first = next(iter(runs.values()))[0]
@@ -92,6 +96,22 @@ def cmd_eval_task(args) -> int:
     if not args.json:
         console.print(f"curves: {plot}" + "".join(f"\nvideo {k}: {v.get('video')}" for k, v in videos.items()))
     return 0
+
+
+def reevaluate(runs: dict) -> None:
+    """Evaluate each run's final checkpoint again (same seed as at training) and rewrite its run.json."""
+    import json
+
+    from xmorph.downstream.train import evaluate_run
+
+    for recs in runs.values():
+        for rec in recs:
+            rec["eval"] = evaluate_run(rec["recipe"], rec["profile"], Path(rec["dir"]) / "checkpoint.pt",
+                                       seed=1000 + rec["seed"])
+            record = {k: v for k, v in rec.items() if k not in ("history", "dir")}
+            tmp = Path(rec["dir"]) / "run.json.tmp"
+            tmp.write_text(json.dumps(record, indent=2, default=float))
+            tmp.replace(Path(rec["dir"]) / "run.json")
 
 
 def _pm(mean: float, half: float, digits: int = 2) -> str:

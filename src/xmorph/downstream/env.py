@@ -9,7 +9,8 @@ randomisation, the APEX action prior λ (the ``action`` prior variant) and the P
 * ``env.task_s`` (:class:`TaskState`), refreshed with the robot state after every step / reset;
 * episodes that start at the reference's first frame (the robot standing before the reach);
 * reward shaping that fades: the rewards labelled in ``shaping`` get weight × max(0, 1 − it / iterations);
-* the diagnostics ``task_progress``, ``task_success`` (the goal was reached in this episode) and
+* the diagnostics ``task_progress``, ``task_success`` (the goal was reached in this episode, and the
+  episode did not just end in a termination: kicking the object away and falling is no success) and
   ``task_reward`` (the reward without the shaping terms: the same for every prior variant) in each step's output.
 """
 
@@ -132,7 +133,9 @@ class TaskEnv(TrackingEnv):
     def _step_impl(self, tensordict):
         if bool(self._shaping.any()):
             self._reward_w = torch.where(self._shaping, self._base_w * self.shaping_scale(), self._base_w)
-        return super()._step_impl(tensordict)
+        out = super()._step_impl(tensordict)
+        out["task_success"] = out["task_success"] * (~out["terminated"]).float()     # a fall is no success
+        return out
 
     def _rewards(self) -> torch.Tensor:
         reward = super()._rewards()

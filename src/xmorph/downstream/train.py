@@ -141,7 +141,8 @@ def train_tracker(recipe, profile, out: str | Path, iterations: int, seed: int =
 def evaluate_run(recipe, profile, checkpoint: str | Path, seed: int = 0, worlds: int | None = None,
                  record: bool = False) -> dict:
     """The policy's mean action on ``eval.worlds`` worlds (one episode each from the first frame, λ = 0, the
-    task rewards only). Returns success rate, mean task return, steps to the goal; ``record`` adds per-world
+    task rewards only). Returns success rate (goal reached, limb contact, no fall in the episode), mean task
+    return, share that fell, steps to the goal; ``record`` adds per-world
     ``qpos`` / ``mocap`` trajectories ([T, N, ·] numpy) and ``success`` for videos."""
     from torchrl.envs.utils import step_mdp
 
@@ -179,7 +180,7 @@ def evaluate_run(recipe, profile, checkpoint: str | Path, seed: int = 0, worlds:
             if not bool(alive.any()):
                 break
             td = step_mdp(td)
-    ok = reached >= 0
+    ok = (reached >= 0) & ~fell            # reached the goal and did not fall (a termination) afterwards
     result = {"worlds": n, "success_rate": float(ok.float().mean()), "task_return": float(ret.mean()),
               "fell": float(fell.float().mean()),
               "steps_to_goal": float(reached[ok].float().mean()) if bool(ok.any()) else math.nan}
