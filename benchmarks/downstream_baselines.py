@@ -8,7 +8,8 @@
   command, λ = 0).
 
 One episode per world from the reference's first frame: success rate (progress ≥ goal after the task limb
-touched the object), the share that ended early (a termination) and the mean of each world's best progress.
+touched the object, and no fall), the share that ended early (a termination) and the mean of each world's best
+progress.
 Used to size the scenes (a task that random actions solve, or that the prior cannot reach, measures nothing).
 """
 
@@ -50,6 +51,7 @@ def run(recipe: str, worlds: int, seed: int, std: float, profile: str | None = N
             ended |= alive & nxt["terminated"].squeeze(-1)
             alive &= ~nxt["done"].squeeze(-1)
             td = nxt
+        success &= ~ended                  # a fall is no success (as in the task env's evaluation)
         out[mode] = {"success_rate": float(success.float().mean()), "terminated": float(ended.float().mean()),
                      "best_progress": float(best.mean())}
     return {"recipe": recipe, "worlds": worlds, "seed": seed, "goal": task.success, "modes": out}
