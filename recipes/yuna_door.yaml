@@ -58,8 +58,8 @@ track:
   terminations:
     orientation: {threshold: 0.8}
     undesired_contact: null
-    root_drift: {threshold: 0.08}   # m from the reference's root: push with the limb, not by walking
-  ppo: {steps_per_env: 24, hidden: [128, 128], threads: 1, init_std: 0.3, save_every: 20}
+    root_drift: {threshold: 0.2}    # m from the reference's root (0.08 ended every exploring episode in ~20 steps)
+  ppo: {steps_per_env: 24, hidden: [128, 128], threads: 1, init_std: 0.2, save_every: 20}
 profiles:
   demo:
     downstream: {train: {iterations: 2, seeds: 1}, eval: {worlds: 4}, priors: {warmstart: {iterations: 2}}}
