@@ -14,7 +14,6 @@ import sys
 from pathlib import Path
 
 import imageio.v3 as iio
-import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 BLOCK = re.compile(r"```(bash|yaml|python)\n(.*?)```", re.S)
@@ -110,10 +109,6 @@ def test_stream_live_walkthrough(tmp_path):
     assert (tmp_path / "runs" / "causal" / "checkpoint.pt").is_file()
 
 
-SLOW = pytest.mark.skipif(not os.environ.get("XMORPH_SLOW"), reason="a whole pipeline / multi-process run; XMORPH_SLOW=1")
-
-
-@SLOW  # DDP and multi-process collectors are also tested in test_retarget_train.py / test_track_ppo.py
 def test_scale_out_walkthrough(tmp_path):
     env = _workspace(tmp_path)
     assert run_doc("scale-out.md", tmp_path, env) == 4
@@ -122,7 +117,6 @@ def test_scale_out_walkthrough(tmp_path):
     assert len(rows) == 2 and json.loads(rows[-1])["frames"] == 16 * 24
 
 
-@SLOW  # the smoke pipeline and xmorph skill also run in test_recipe_walkthrough_runs_the_pipeline_on_a_new_robot
 def test_quick_start(tmp_path):
     env = _workspace(tmp_path)
     for name in ("specs", "recipes"):  # the quick start runs from the repository root
