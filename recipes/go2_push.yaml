@@ -59,6 +59,6 @@ track:
     root_drift: {threshold: 0.08}   # m from the reference's root: push with the limb, not by walking
   ppo: {steps_per_env: 24, hidden: [128, 128], threads: 1, save_every: 20}
 profiles:
-  demo:
+  smoke:
     downstream: {train: {iterations: 2, seeds: 1}, eval: {worlds: 4}, priors: {warmstart: {iterations: 2}}}
     track: {env: {num_envs: 8}, ppo: {hidden: [32, 32]}}

@@ -61,6 +61,6 @@ track:
     root_drift: {threshold: 0.2}    # m from the reference's root (0.08 ended every exploring episode in ~20 steps)
   ppo: {steps_per_env: 24, hidden: [128, 128], threads: 1, init_std: 0.2, save_every: 20}
 profiles:
-  demo:
+  smoke:
     downstream: {train: {iterations: 2, seeds: 1}, eval: {worlds: 4}, priors: {warmstart: {iterations: 2}}}
     track: {env: {num_envs: 8}, ppo: {hidden: [32, 32]}}

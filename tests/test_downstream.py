@@ -23,8 +23,8 @@ from xmorph.track.config import load_track_config
 
 
 def _env(recipe: str, n: int = 6) -> TaskEnv:
-    task, _ = load_downstream(recipe, "demo")
-    cfg = load_track_config(recipe, "demo")
+    task, _ = load_downstream(recipe, "smoke")
+    cfg = load_track_config(recipe, "smoke")
     return TaskEnv(cfg, task, clips=reference_clips(task, load_robot(cfg.robot)), num_envs=n, seed=3)
 
 
@@ -104,7 +104,7 @@ def test_train_and_eval_task_smoke(tmp_path, capsys):
     from xmorph.cli import main
 
     out = tmp_path / "runs"
-    assert main(["train", "task", "--recipe", "yuna_door", "--profile", "demo", "--prior", "shaping", "--seeds", "1",
+    assert main(["train", "task", "--recipe", "yuna_door", "--profile", "smoke", "--prior", "shaping", "--seeds", "1",
                  "--out", str(out), "--json"]) == 0
     capsys.readouterr()
     run = out / "shaping" / "seed0"
