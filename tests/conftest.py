@@ -29,3 +29,14 @@ def reference_motions():
     if not path.is_dir():
         pytest.skip("../shared/reference/motions is absent (a user's fresh clone has no ../shared)")
     return path
+
+
+@pytest.fixture
+def one_thread():
+    """Run the test on 1 torch thread (small models on a 2-core machine: intra-op threads cost more than they save)."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)

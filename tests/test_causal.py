@@ -13,13 +13,7 @@ from xmorph.causal.data import causal_source_features, load_pairs, save_pairs, s
 from xmorph.causal.losses import joint_limit_loss, smoothness_loss, total_loss
 from xmorph.errors import SpecError
 
-
-@pytest.fixture(autouse=True)
-def one_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_thread")  # small models: 1 torch thread (tests/conftest.py)
 
 
 SMALL = {"history": 8, "conv_channels": 32, "gru_hidden": 48, "head_hidden": 48, "dropout": 0.0}

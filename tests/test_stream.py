@@ -18,12 +18,7 @@ from xmorph.interfaces.zmq_io import SOURCE_TOPIC, Publisher, collect, replay, r
 ENDPOINT = "tcp://127.0.0.1:*"
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_thread")  # small models: 1 torch thread (tests/conftest.py)
 
 
 @pytest.fixture(scope="module")

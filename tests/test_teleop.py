@@ -15,12 +15,7 @@ from xmorph.spec import load_robot
 DT, FPS = 0.02, 30.0
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_thread")  # small models: 1 torch thread (tests/conftest.py)
 
 
 # ----------------------------------------------------------------------------------------- the player (no sim)
