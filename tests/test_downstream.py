@@ -118,3 +118,26 @@ def test_train_and_eval_task_smoke(tmp_path, capsys):
     payload = json.loads(capsys.readouterr().out)
     assert payload["variants"]["shaping"]["seeds"] == [0]
     assert (out / "curves.png").stat().st_size > 0
+
+
+def test_reference_clips_start_at_the_scene_origin(tmp_path):
+    import math
+
+    import torch
+
+    from xmorph.downstream.train import start_at_origin
+    from xmorph.motion.synth import synthesize
+    from xmorph.spec import load_robot
+    from xmorph.track import quat
+
+    clip = synthesize(load_robot("go2"), "walk", seconds=2.0, seed=0).clip
+    yaw = torch.tensor([0.0, 0.0, math.sin(0.6), math.cos(0.6)])[[3, 0, 1, 2]]     # 1.2 rad about z
+    clip.data["root_quat"] = quat.mul(yaw.expand(clip.num_frames, 4).to(clip.root_quat.dtype), clip.root_quat)
+    clip.data["root_pos"] = quat.rotate(yaw.expand(clip.num_frames, 4).to(clip.root_pos.dtype), clip.root_pos)
+    clip.data["root_pos"] += torch.tensor([2.0, -1.0, 0.0], dtype=clip.root_pos.dtype)
+    moved = start_at_origin(clip)
+    assert torch.allclose(moved.root_pos[0, :2], torch.zeros(2, dtype=moved.root_pos.dtype), atol=1e-6)
+    assert abs(float(quat.yaw(moved.root_quat[:1]))) < 1e-6
+    assert torch.allclose(moved.root_pos[:, 2], clip.root_pos[:, 2])             # heights untouched
+    step = lambda c: (c.root_pos[1:, :2] - c.root_pos[:-1, :2]).norm(dim=-1)  # noqa: E731  rigid: same speeds
+    assert torch.allclose(step(moved), step(clip), atol=1e-6) and torch.equal(moved.joint_pos, clip.joint_pos)

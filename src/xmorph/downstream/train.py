@@ -52,8 +52,23 @@ def reference_clips(task: DownstreamCfg, spec) -> list:
         clips = [MotionClip.load(f) for f in files]
         for c in clips:
             c.check_robot(spec)
-        return clips
+        return [start_at_origin(c) for c in clips]
     return [synthesize(spec, ref.behaviour, seconds=ref.seconds, params=ref.params, seed=ref.seed).clip]
+
+
+def start_at_origin(clip):
+    """``clip`` moved rigidly (xy translation + rotation about z) so its first root pose stands at the world
+    origin facing +x — where the scene's object placement (``downstream.scene.pos``, world frame) expects the
+    robot. A retargeted/corrected clip starts wherever its integrated root trajectory put it."""
+    from xmorph.track import quat
+
+    q0 = quat.yaw_quat(clip.root_quat[:1].double())
+    offset = clip.root_pos[:1].double() * torch.tensor([1.0, 1.0, 0.0], dtype=torch.float64)
+    inv = quat.conj(q0).expand(clip.num_frames, 4)
+    moved = clip.slice(0, clip.num_frames)
+    moved.data["root_pos"] = quat.rotate(inv, clip.root_pos.double() - offset).to(clip.root_pos.dtype)
+    moved.data["root_quat"] = quat.mul(inv, clip.root_quat.double()).to(clip.root_quat.dtype)
+    return moved
 
 
 def reference_source(task: DownstreamCfg) -> str:
