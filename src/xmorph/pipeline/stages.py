@@ -51,7 +51,10 @@ def _clips(path: Path, names: list[str] | None = None) -> list:
     from xmorph.motion.clip import MotionClip
 
     clips = [MotionClip.load(p) for p in sorted(Path(path).glob("*.npz"))]
-    return clips if names is None else [c for c in clips if c.name in set(names)]
+    if names is None:
+        return clips
+    keep = set(names)
+    return [c for c in clips if c.name in keep]
 
 
 def _split(ctx: StageContext, side: str) -> list[str]:

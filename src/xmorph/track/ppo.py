@@ -137,6 +137,17 @@ def train_teacher(cfg, out_dir: str | Path, iterations: int | None = None, resum
                               init_actor, row_fn)
 
 
+def open_run(out_dir, resume: bool, seed: int) -> tuple[Path, Path, dict | None, int]:
+    """A training run's folder (created), its ``checkpoint.pt`` path, the checkpoint's state when resuming from
+    one (else None) and the iteration to start at; seeds torch."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    ckpt_path = out / "checkpoint.pt"
+    torch.manual_seed(seed)
+    state = torch.load(ckpt_path, weights_only=False) if resume and ckpt_path.is_file() else None
+    return out, ckpt_path, state, state["iteration"] if state else 0
+
+
 def _train_teacher(cfg, out_dir, iterations, resume, clips, wandb_mode, progress, log, make_env, init_actor,
                    row_fn) -> dict:
     from torchrl.collectors import Collector
@@ -147,13 +158,8 @@ def _train_teacher(cfg, out_dir, iterations, resume, clips, wandb_mode, progress
     from tqdm import tqdm
 
     p = cfg.ppo
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    ckpt_path = out / "checkpoint.pt"
     iterations = p.iterations if iterations is None else iterations
-    torch.manual_seed(p.seed)
-    state = torch.load(ckpt_path, weights_only=False) if resume and ckpt_path.is_file() else None
-    start_it = state["iteration"] if state else 0
+    out, ckpt_path, state, start_it = open_run(out_dir, resume, p.seed)
     k = max(1, p.collectors)
     n_env = cfg.env.num_envs
     per = n_env // k

@@ -36,7 +36,7 @@ from torchrl.data import Unbounded
 from torchrl.envs.transforms import Transform
 from torchrl.objectives import LossModule
 
-from xmorph.track.ppo import ActorNet, RunningNorm, _mlp
+from xmorph.track.ppo import ActorNet, RunningNorm, _mlp, open_run
 
 STUDENT_KEY = "student_obs"
 
@@ -315,13 +315,8 @@ def train_student(cfg, teacher: str | Path, out_dir: str | Path, iterations: int
     s = cfg.student
     if cfg.ppo.collectors > 1:
         raise XMorphError("student distillation runs one in-process collector (ppo.collectors > 1 is for the teacher)")
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    ckpt_path = out / "checkpoint.pt"
     iterations = s.iterations if iterations is None else iterations
-    torch.manual_seed(s.seed)
-    state = torch.load(ckpt_path, weights_only=False) if resume and ckpt_path.is_file() else None
-    start_it = state["iteration"] if state else 0
+    out, ckpt_path, state, start_it = open_run(out_dir, resume, s.seed)
     teacher_ckpt = teacher_checkpoint(teacher)
     env, layout = make_student_env(cfg, clips=clips, seed=s.seed, steps_done=start_it * s.steps_per_env)
     if state:
