@@ -105,9 +105,9 @@ def reference_video(report: dict, out: Path) -> tuple[str | None, str]:
     names = sorted(p.stem for p in (correct / "corrected").glob("*.npz"))
     split = Path(report["dirs"].get("library", "")) / "split.json"
     held = json.loads(split.read_text()).get("held_out", []) if split.is_file() else []
-    name = next((n for n in names if n in held), names[0] if names else None)
+    name = next((n for n in names if n in held), None)
     if name is None:
-        return None, "no corrected clip"
+        return None, "no held-out corrected clip (library.held_out)"
     video = out / MEDIA / f"source_raw_corrected-{correct.name}.mp4"
     try:
         if _stale(video, correct / "stage.json"):
