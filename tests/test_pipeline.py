@@ -93,3 +93,13 @@ def test_library_stage_holds_out_source_clips_that_training_stages_skip(tmp_path
     downstream = stages.StageContext(recipe=ctx.recipe, out=tmp_path / "x", inputs={"library": lib}, resume=False)
     trained_on = {c.name for c in stages._clips(lib / "source" / "clips", stages._split(downstream, "train"))}
     assert trained_on == set(split["train"]) and stages._held_out(downstream) == split["held_out"]
+
+
+def test_library_held_out_must_be_a_fraction(tmp_path):
+    from xmorph.errors import SpecError
+    from xmorph.spec.recipe import load_recipe
+
+    recipe = tmp_path / "r.yaml"
+    recipe.write_text(yaml.safe_dump({"name": "r", "task": "go2_locomotion", "library": {"held_out": 1.5}}))
+    with pytest.raises(SpecError, match="library.held_out"):
+        load_recipe(recipe)

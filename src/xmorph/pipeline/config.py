@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from xmorph.errors import SpecError
 from xmorph.spec.config import apply_mapping
 
 
@@ -23,7 +24,11 @@ class LibraryConfig:
 
     @classmethod
     def from_mapping(cls, mapping, file: str = "<recipe>", key: str = "library") -> "LibraryConfig":
-        return apply_mapping(cls(), mapping, file, key)
+        cfg = apply_mapping(cls(), mapping, file, key)
+        if not 0.0 <= cfg.held_out < 1.0:
+            raise SpecError(file, f"{key}.held_out", f"must be a fraction in [0, 1), got {cfg.held_out}",
+                            "e.g. held_out: 0.2 (the share of source clips no stage trains on)")
+        return cfg
 
 
 @dataclass
