@@ -35,8 +35,8 @@ def test_config_defaults_are_table9_and_appendix_c():
     assert (cfg.model.joint_delta_max, cfg.model.root_pos_delta_max, cfg.model.yaw_delta_max) == (1.0, 1.0, 0.25)
     assert vars(cfg.loss) == dict(preserve_joints=10.0, preserve_root_vel_xy=0.5, preserve_root_vel_z=1.0,
                                   preserve_yaw_rate=0.5, smooth_residual=0.05, smooth_joint_vel=0.05,
-                                  smooth_joint_acc=0.05, skating=1.0, grounding=25.0, joint_limits=0.01,
-                                  joint_acc_norm="input")
+                                  smooth_joint_acc=0.05, skating=1.0, scuffing=0.0, grounding=25.0, support=0.0,
+                                  joint_limits=0.01, joint_acc_norm="input")
     assert (cfg.train.batch_size, cfg.train.epochs, cfg.train.lr, cfg.train.weight_decay) == (4, 100, 3e-4, 1e-5)
     assert cfg.contact.ground_margin == 0.025
     authors = CorrectConfig.from_mapping({}, profile="authors")
@@ -61,6 +61,7 @@ def test_config_from_mapping_and_errors():
 # ---------------------------------------------------------------------------------------------- losses
 def test_loss_terms_zero_exactly_when_they_should():
     from xmorph.correct import losses as L
+    from xmorph.motion import contact_terms as C
 
     mask = torch.ones(B, T)
     q = torch.randn(B, T, N)
@@ -88,13 +89,33 @@ def test_loss_terms_zero_exactly_when_they_should():
     slide = feet.clone()
     slide[:, :, 0, 0] = torch.linspace(0, 1, T)
     weight = torch.tensor([1.0, 0.0]).expand(B, T, 2)
-    assert L.foot_skating(feet, weight, 30.0, mask) == 0
-    assert math.isclose(float(L.foot_skating(slide, weight, 30.0, mask)), 30.0 / (T - 1), rel_tol=1e-5)
-    assert L.foot_skating(slide, weight.flip(-1), 30.0, mask) == 0
+    assert C.skating(feet, weight, 30.0) == 0
+    assert math.isclose(float(C.skating(slide, weight, 30.0)), 30.0 / (T - 1), rel_tol=1e-5)
+    assert C.skating(slide, weight.flip(-1), 30.0) == 0
     # grounding: weighted feet at h = 0 → 0; floating or penetrating → > 0
     h = torch.zeros(B, T, 2)
-    assert L.grounding(h, weight, mask) == 0
-    assert L.grounding(h + 0.02, weight, mask) > 0 and L.grounding(h - 0.02, weight, mask) > 0
+    assert C.grounding(h, weight) == 0
+    assert C.grounding(h + 0.02, weight) > 0 and C.grounding(h - 0.02, weight) > 0
+    # scuffing: a still foot → 0; a foot sliding on the ground → its speed; the same slide 10 cm up → ~0, and
+    # the gradient on the height of a sliding near-ground foot lifts it
+    h_slide = torch.zeros(B, T, 2, requires_grad=True)
+    assert C.scuffing(feet, h_slide, 0.025, 30.0) == 0
+    on_ground = C.scuffing(slide, h_slide, 0.025, 30.0)
+    assert math.isclose(float(on_ground), 0.5 * 30.0 / (T - 1), rel_tol=1e-5)   # one of the two feet slides
+    assert float(C.scuffing(slide, h_slide.detach() + 0.1, 0.025, 30.0)) < 1e-6
+    (grad,) = torch.autograd.grad(C.scuffing(slide, h_slide + 0.01, 0.025, 30.0), h_slide)
+    assert grad[:, :, 0].sum() < 0 and grad[:, :, 1].abs().sum() == 0
+    # support: some foot at h = 0 on every frame → 0 (the other may be up); all feet up or sunk → > 0; the gate
+    # leaves out frames where the source has no foot down
+    lifted = torch.stack([torch.zeros(B, T), torch.full((B, T), 0.1)], -1)
+    assert C.support(lifted) == 0
+    assert math.isclose(float(C.support(lifted + 0.03)), 0.03, rel_tol=1e-5)
+    assert math.isclose(float(C.support(lifted - 0.2)), 0.2, rel_tol=1e-5)
+    gate = torch.ones(B, T)
+    gate[:, : T // 2] = 0
+    up = lifted.clone()
+    up[:, : T // 2] += 0.5
+    assert C.support(up, gate) == 0 and C.support(up) > 0
     # padding is ignored
     pad = mask.clone()
     pad[:, T // 2:] = 0

@@ -8,6 +8,7 @@ from tensordict import TensorDict
 from torchrl.objectives import LossModule
 
 from retarget_helpers import tiny_config
+from xmorph.motion import contact_terms as C
 from xmorph.retarget import losses as L
 from xmorph.retarget.modules import RetargetNet
 from xmorph.spec.task import load_task
@@ -69,21 +70,21 @@ def test_skating():
     slide = still.clone()
     slide[:, :, 0] = torch.arange(T, dtype=torch.float32)[:, None] * 0.01
     ones = torch.ones(T, F)
-    assert L.skating_loss(still, ones, 30) == 0
-    assert torch.isclose(L.skating_loss(slide, ones, 30), torch.tensor(0.3))
-    assert L.skating_loss(slide, torch.zeros(T, F), 30) == 0  # swing feet may move
+    assert C.skating(still, ones, 30) == 0
+    assert torch.isclose(C.skating(slide, ones, 30), torch.tensor(0.3))
+    assert C.skating(slide, torch.zeros(T, F), 30) == 0  # swing feet may move
     lifted = slide.clone()
     lifted[:, :, 2] = torch.arange(T, dtype=torch.float32)[:, None]  # vertical motion is no skating
     lifted[:, :, 0] = 0
-    assert L.skating_loss(lifted, ones, 30) == 0
+    assert C.skating(lifted, ones, 30) == 0
 
 
 def test_grounding():
     w = torch.ones(4, 2)
-    assert L.grounding_loss(torch.zeros(4, 2), w) == 0
-    assert L.grounding_loss(torch.full((4, 2), 0.05), w) > 0
-    assert L.grounding_loss(torch.full((4, 2), -0.05), w) > 0
-    assert L.grounding_loss(torch.full((4, 2), 0.05), torch.zeros(4, 2)) == 0
+    assert C.grounding(torch.zeros(4, 2), w) == 0
+    assert C.grounding(torch.full((4, 2), 0.05), w) > 0
+    assert C.grounding(torch.full((4, 2), -0.05), w) > 0
+    assert C.grounding(torch.full((4, 2), 0.05), torch.zeros(4, 2)) == 0
 
 
 def test_end_effector_displacement():
@@ -126,6 +127,20 @@ def test_retarget_loss_terms(loss_module):
     assert torch.allclose(d.detach(), again, atol=1e-5)
 
 
+def test_scuffing_and_support_terms_are_off_by_default_and_weighted_when_on(loss_module):
+    """Not in Table 6, so weight 0 by default (the terms read 0); switched on they are weighted and positive for
+    an untrained net's motion (its feet are neither still nor on the ground)."""
+    import dataclasses
+
+    td = TensorDict({("source", "features"): torch.randn(3, 16, 33), ("target", "features"): torch.randn(2, 16, 16)},
+                    batch_size=[])
+    off = loss_module(td)
+    assert off["loss_scuffing"] == 0 and off["loss_support"] == 0
+    on = RetargetLoss(loss_module.net, dataclasses.replace(loss_module.cfg, scuffing=2.0, support=10.0), 30.0)
+    out = on(td)
+    assert out["loss_scuffing"] > 0 and out["loss_support"] > 0
+
+
 def test_feet_reference_height(loss_module):
     """Standing in the default pose at the nominal height puts the Go2 foot-sphere centres at their radius."""
     assert torch.allclose(loss_module.clearance_target, torch.full((2,), 0.022), atol=0.01)
@@ -140,8 +155,8 @@ def test_per_foot_grounding_weight():
     assert w[0, 0] == 1 and w[0, 1] < 1e-6 and w[0, 2] < 1e-6                    # lifted / swinging feet are free
     lifted = torch.tensor([[0.05, 0.10, 0.06, 0.08]])      # all feet up: the lowest must still come down
     w = L.support_weight(lifted, L.planted_weight(lifted, speed, 0.025, 0.1))
-    assert w[0, 0] == 1 and L.grounding_loss(lifted, w) > 0
-    assert L.grounding_loss(torch.tensor([[0.0, 0.10, 0.06, 0.08]]), w) < 1e-6  # the lowest on the ground (soft weights)
+    assert w[0, 0] == 1 and C.grounding(lifted, w) > 0
+    assert C.grounding(torch.tensor([[0.0, 0.10, 0.06, 0.08]]), w) < 1e-6  # the lowest on the ground (soft weights)
     steps = torch.zeros(3, 1, 3)
     steps[:, 0, 0] = torch.tensor([0.0, 0.01, 0.03])
     assert torch.allclose(L.frame_speed(steps, 30)[:, 0], torch.tensor([0.3, 0.45, 0.6]))

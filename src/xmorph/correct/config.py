@@ -43,7 +43,12 @@ class LossConfig:
     smooth_joint_vel: float = 0.05
     smooth_joint_acc: float = 0.05
     skating: float = 1.0
+    # not in Table 9: foot speed weighted by the output's own (differentiable) nearness to the ground — a
+    # moving foot must stop or lift; Table 1's foot slip counts every near-ground foot (docs/corrector.md)
+    scuffing: float = 0.0
     grounding: float = 25.0
+    # not in Table 9: |h| of the lowest foot per frame — some foot is always down (no hovering)
+    support: float = 0.0
     joint_limits: float = 0.01
     # "input": the joint-acceleration term is mean(Δ²q²) of the output over that of the input (dimensionless,
     # 1 for an unchanged clip, the same at any fps); "frame": Table 9 literally, (rad/frame²)² — at 30 fps
@@ -54,10 +59,11 @@ class LossConfig:
 JOINT_ACC_NORMS = ("input", "frame")
 
 
-# The authors' configs/models/corrector.yaml (commit 051dd214): no joint vel/acc terms, other weights.
+# The authors' configs/models/corrector.yaml (commit 051dd214): no joint vel/acc terms (nor xmorph's scuffing /
+# support), other weights.
 AUTHORS_LOSS = dict(preserve_joints=10.0, preserve_root_vel_xy=0.1, preserve_root_vel_z=0.75, preserve_yaw_rate=0.5,
                     smooth_residual=0.5, smooth_joint_vel=0.0, smooth_joint_acc=0.0, skating=2.5, grounding=25.0,
-                    joint_limits=0.01)
+                    joint_limits=0.01, scuffing=0.0, support=0.0)
 
 
 @dataclass

@@ -15,10 +15,12 @@ from tensordict import TensorDict
 from torch import nn
 
 from xmorph.correct.config import ContactConfig, LossConfig
+from xmorph.motion.contact_terms import grounding, scuffing, skating, support
 from xmorph.motion.rotations import quat_to_euler_zyx, wrap_angle
 
 LOSS_TERMS = ("preserve_joints", "preserve_root_vel_xy", "preserve_root_vel_z", "preserve_yaw_rate",
-              "smooth_residual", "smooth_joint_vel", "smooth_joint_acc", "skating", "grounding", "joint_limits")
+              "smooth_residual", "smooth_joint_vel", "smooth_joint_acc", "skating", "scuffing", "grounding",
+              "support", "joint_limits")
 
 
 # ---------------------------------------------------------------------------------------------- helpers
@@ -121,26 +123,6 @@ def relative_joint_acceleration(q: torch.Tensor, q_ref: torch.Tensor, mask: torc
     return joint_acceleration_smoothness(q, mask) / ref.clamp(min=1e-12)
 
 
-def foot_skating(foot_pos: torch.Tensor, weight: torch.Tensor, fps: float, mask: torch.Tensor) -> torch.Tensor:
-    """Contact-weighted mean horizontal foot speed (m/s), the authors' skating loss.
-
-    ``foot_pos`` [B, T, K, 3] world, ``weight`` [B, T, K] contact weights. Step t → t + 1 is weighted by the
-    mean of the weights at t and t + 1; 0 iff every weighted foot keeps its xy position (or no weight).
-    """
-    step = (foot_pos[:, 1:, :, :2] - foot_pos[:, :-1, :, :2]).norm(dim=-1) * fps   # [B, T-1, K]
-    w = 0.5 * (weight[:, 1:] + weight[:, :-1]) * pair_mask(mask).unsqueeze(-1)
-    return (step * w).sum() / w.sum().clamp(min=1e-6)
-
-
-def grounding(height: torch.Tensor, weight: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-    """Contact-weighted mean squared contact-surface height (m²): penalises both floating and penetration.
-
-    0 iff every weighted foot rests exactly on the ground (h = 0), or nothing is weighted.
-    """
-    w = weight * mask.to(weight.dtype).unsqueeze(-1)
-    return (height ** 2 * w).sum() / w.sum().clamp(min=1e-6)
-
-
 def joint_limit_violation(q: torch.Tensor, lower: torch.Tensor, upper: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
     """Mean of relu(lower − q)² + relu(q − upper)² (rad²); 0 iff every joint is inside its range."""
     return masked_mean(torch.relu(lower - q) ** 2 + torch.relu(q - upper) ** 2, mask)
@@ -158,7 +140,7 @@ class CorrectorLoss(nn.Module):
     Terms with weight 0 are still computed (for logging).
     """
 
-    def __init__(self, spec, weights: LossConfig | None = None, fps: float = 30.0):
+    def __init__(self, spec, weights: LossConfig | None = None, fps: float = 30.0, contact: ContactConfig | None = None):
         super().__init__()
         from xmorph.kinematics import ForwardKinematics
         from xmorph.metrics.common import foot_contact_offsets
@@ -170,7 +152,9 @@ class CorrectorLoss(nn.Module):
         limits = torch.as_tensor(spec.joint_limits, dtype=torch.float32)
         self.register_buffer("lower", limits[:, 0])
         self.register_buffer("upper", limits[:, 1])
-        self.ground_height = 0.0
+        contact = contact or ContactConfig()
+        self.ground_height = contact.ground_height
+        self.ground_margin = contact.ground_margin
 
     def foot_heights(self, joint_pos, root_pos, root_quat) -> tuple[torch.Tensor, torch.Tensor]:
         """World foot points [B, T, K, 3] and contact-surface heights [B, T, K] (m above the ground)."""
@@ -181,8 +165,9 @@ class CorrectorLoss(nn.Module):
         mask = td["mask"].to(torch.float32)
         q, pos, quat = td["corrected", "joint_pos"], td["corrected", "root_pos"], td["corrected", "root_quat"]
         weight = td["contact"].detach()
-        if "source_gate" in td.keys():
-            weight = weight * td["source_gate"].detach().unsqueeze(-1)
+        gate = td["source_gate"].detach() if "source_gate" in td.keys() else None
+        if gate is not None:
+            weight = weight * gate.unsqueeze(-1)
         feet, height = self.foot_heights(q, pos, quat)
         xy, z, yaw_rate = root_velocity_preservation(pos, heading(quat), td["root_pos"], heading(td["root_quat"]),
                                                      self.fps, mask)
@@ -193,8 +178,10 @@ class CorrectorLoss(nn.Module):
             "smooth_joint_vel": joint_velocity_smoothness(q, mask),
             "smooth_joint_acc": (relative_joint_acceleration(q, td["joint_pos"], mask)
                                  if self.weights.joint_acc_norm == "input" else joint_acceleration_smoothness(q, mask)),
-            "skating": foot_skating(feet, weight, self.fps, mask),
-            "grounding": grounding(height, weight, mask),
+            "skating": skating(feet, weight, self.fps, pair_mask(mask)),
+            "scuffing": scuffing(feet, height, self.ground_margin, self.fps, pair_mask(mask)),
+            "grounding": grounding(height, weight * mask.unsqueeze(-1)),
+            "support": support(height, mask if gate is None else mask * gate),
             "joint_limits": joint_limit_violation(q, self.lower, self.upper, mask),
         }
         out = TensorDict({f"loss_{k}": getattr(self.weights, k) * v for k, v in raw.items()}, batch_size=[])

@@ -88,7 +88,7 @@ def train_corrector(clips: list[MotionClip], spec, cfg: CorrectConfig, out: str 
             g = None if gate is None else gate[piece_start:piece_start + piece.num_frames]
             rows[side].append(prepare_batch([piece], spec, cfg.contact, [g] if g is not None else None)[0])
     model = make_corrector(spec, cfg.model, fps).to(device)
-    loss_fn = CorrectorLoss(spec, cfg.loss, fps).to(device)
+    loss_fn = CorrectorLoss(spec, cfg.loss, fps, cfg.contact).to(device)
     opt = torch.optim.AdamW(model.parameters(), lr=tc.lr, weight_decay=tc.weight_decay)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(tc.epochs, 1))
     start_epoch, best, history = 0, float("inf"), []

@@ -49,6 +49,8 @@ class LossConfig:
     joint_limit_threshold: float = 0.85   # penalty outside this central fraction of each joint range
     skating: float = 1.0
     grounding: float = 10.0
+    scuffing: float = 0.0     # not in Table 6: near-ground foot speed, differentiated (xmorph.motion.contact_terms)
+    support: float = 0.0      # not in Table 6: |h| of the lowest target foot while the source has a foot down
     ee: float = 0.0
     ground_margin: float = 0.025          # σ of the soft contact rule (m)
     contact_gate: str = "per_foot"        # per_foot: each target foot by its own height/speed; source: the paper's

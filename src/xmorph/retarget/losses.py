@@ -16,12 +16,14 @@ from torch import nn
 from torchrl.objectives import LossModule
 
 from xmorph.errors import XMorphError
+from xmorph.motion.contact_terms import grounding, scuffing, skating, support
 from xmorph.motion.features import FeatureLayout, integrate_root
 from xmorph.retarget.config import LossConfig
 from xmorph.retarget.modules import RetargetNet
 
 LOSS_KEYS = ("loss_rec", "loss_adv", "loss_cycle_latent", "loss_cycle_fk", "loss_cycle_motion", "loss_retar_vel",
-             "loss_retar_yaw", "loss_joint_limits", "loss_skating", "loss_grounding", "loss_ee")
+             "loss_retar_yaw", "loss_joint_limits", "loss_skating", "loss_grounding", "loss_scuffing",
+             "loss_support", "loss_ee")
 
 # User loss terms (plug-ins): name → fn(loss_module, batch) -> scalar tensor, weighted by the recipe's
 # ``retarget.loss.extra: {name: weight}`` and logged as ``loss_<name>``. ``batch`` is the source → target
@@ -107,14 +109,6 @@ def soft_contact(height: torch.Tensor, margin: float) -> torch.Tensor:
     return c.clamp(0.0, 1.0)
 
 
-def skating_loss(foot_pos: torch.Tensor, weight: torch.Tensor, fps: float) -> torch.Tensor:
-    """Contact-weighted mean horizontal foot speed (m/s): foot_pos [..., T, F, 3], weight [..., T, F]; each
-    step t→t+1 weighs by the mean of the weights at t and t+1. Zero when contact feet do not slide."""
-    speed = (foot_pos[..., 1:, :, :2] - foot_pos[..., :-1, :, :2]).norm(dim=-1) * fps
-    w = 0.5 * (weight[..., 1:, :] + weight[..., :-1, :])
-    return (w * speed).sum() / w.sum().clamp(min=1e-6)
-
-
 def frame_speed(foot_pos: torch.Tensor, fps: float) -> torch.Tensor:
     """Horizontal speed [..., T, F] (m/s) of points [..., T, F, 3]: the mean of the steps into and out of each
     frame (one-sided at the two ends)."""
@@ -140,12 +134,6 @@ def support_weight(height: torch.Tensor, planted: torch.Tensor) -> torch.Tensor:
     return torch.maximum(planted, lowest)
 
 
-def grounding_loss(foot_height: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
-    """Contact-weighted mean squared foot height above the ground (m²), foot_height [..., T, F]; penalises
-    floating and penetration alike. Zero when every weighted foot is exactly on the ground."""
-    return (weight * foot_height.pow(2)).sum() / weight.sum().clamp(min=1e-6)
-
-
 def ee_displacement_loss(pos_dst: torch.Tensor, pos_src: torch.Tensor, ref_frames: int = 5) -> torch.Tensor:
     """End-effector matching, mode ``disp``: positions [..., T, E, 3] (root frame, m) minus their mean over
     the first ``ref_frames`` frames must agree. Zero when the target EEs move like the source EEs."""
@@ -162,7 +150,7 @@ class RetargetLoss(LossModule):
     Input TensorDict (batch size ``[]``; the two batches are unpaired and may differ in size):
         ``("source", "features")`` [Bs, T, n_s+4], ``("target", "features")`` [Bt, T, n_t+4], normalised.
     Output TensorDict: the weighted terms :data:`LOSS_KEYS` (scalars), plus the detached fakes
-    ``("fake", side)`` used by :meth:`discriminator_loss`. Physics (skating, grounding) and EE terms
+    ``("fake", side)`` used by :meth:`discriminator_loss`. Physics (skating, grounding, scuffing, support) and EE terms
     act on the retargeted source→target motion, as in the paper.
 
     Args:
@@ -267,8 +255,8 @@ class RetargetLoss(LossModule):
 
     def _physics(self, raw_src, local_src, raw_dst, local_dst) -> dict[str, torch.Tensor]:
         net, cfg = self.net, self.cfg
-        terms = {"loss_skating": torch.zeros(()), "loss_grounding": torch.zeros(()), "loss_ee": torch.zeros(())}
-        if cfg.skating or cfg.grounding:
+        terms = {k: torch.zeros(()) for k in ("loss_skating", "loss_grounding", "loss_scuffing", "loss_support", "loss_ee")}
+        if cfg.skating or cfg.grounding or cfg.scuffing or cfg.support:
             ci_s = self.net.fk["source"].names
             ci_t = self.net.fk["target"].names
             with torch.no_grad():
@@ -288,9 +276,13 @@ class RetargetLoss(LossModule):
                 else:
                     raise XMorphError(f"retarget loss.contact_gate={cfg.contact_gate!r}: use 'per_foot' or 'source'")
             if cfg.skating:
-                terms["loss_skating"] = cfg.skating * skating_loss(feet, dst_contact * src_gate[..., None], self.fps)
+                terms["loss_skating"] = cfg.skating * skating(feet, dst_contact * src_gate[..., None], self.fps)
             if cfg.grounding:
-                terms["loss_grounding"] = cfg.grounding * grounding_loss(height, ground_w)
+                terms["loss_grounding"] = cfg.grounding * grounding(height, ground_w)
+            if cfg.scuffing:   # the target's own feet, whatever the source does
+                terms["loss_scuffing"] = cfg.scuffing * scuffing(feet, height, cfg.ground_margin, self.fps)
+            if cfg.support:    # some foot down whenever the source has one down
+                terms["loss_support"] = cfg.support * support(height, src_gate)
         if cfg.ee and net.ees["target"]:
             names_s, names_t = net.fk["source"].names, net.fk["target"].names
             src = local_src[..., [names_s.index(e) for e in net.ees["source"]], :].detach()
