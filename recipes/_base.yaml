@@ -6,7 +6,12 @@ library:                         # unpaired training motion of both embodiments
   target_minutes: 10.0           # synthesized Go2 motion
   source_files: []               # + real G1 clips (CSV/pkl/npz, any importable format)
 retarget: {}                     # paper Table 8 sizes, Table 6 weights for this task (xmorph.retarget.config)
-correct: {}                      # paper Table 9 (xmorph.correct.config)
+correct:                         # paper Table 9 (xmorph.correct.config) plus three terms of ours (docs/corrector.md,
+  loss:                          # "Beyond Table 9"): moving feet lift or stop, some foot always down, slow feet land
+    scuffing: 2.0
+    support: 10.0
+    grounding: 100.0
+  contact: {contact_speed: 0.1, own_contact: true}
 causal: {}                       # paper Table 7 (xmorph.causal.config)
 profiles:
   smoke:                         # every stage tiny (a minute on a 2-core CPU): proves the stages connect (tests, docs)

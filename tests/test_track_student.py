@@ -181,3 +181,28 @@ def test_eval_windows_cut_clips_into_episodes():
     assert [c.name for c in w] == ["walk@0s", "walk@10s", "walk@20s"] and [c.num_frames for c in w] == [500, 500, 250]
     assert torch.equal(w[1].joint_pos[0], clip.joint_pos[500])
     assert [c.num_frames for c in windows([clip.slice(0, 1100)], 10.0)] == [500, 500]    # a 2 s tail is dropped
+
+
+def test_eval_refs_synth_seed_draws_unseen_clips_and_rejects_misuse():
+    import dataclasses
+
+    from xmorph.errors import XMorphError
+    from xmorph.spec import load_robot
+    from xmorph.track.evaluate import load_refs
+
+    spec = load_robot("go2")
+    cfg = load_track_config("recipes/go2_locomotion.yaml", overrides={"references": {"minutes": 0.2, "clip_s": 2.0}})
+    own, _ = load_refs(None, dataclasses.replace(cfg, references=dataclasses.replace(cfg.references, held_out=0.0)),
+                       spec)
+    fresh, what = load_refs("synth:777", cfg, spec)
+    assert "seed 777" in what and len(fresh) == len(own)
+    moving = [c for c in fresh if c.name.startswith(("trot", "walk", "side_step", "turn"))]  # commands are drawn
+    assert moving and not any(torch.equal(a.joint_pos, b.joint_pos) for a in moving for b in own
+                              if a.num_frames == b.num_frames)
+    with pytest.raises(XMorphError, match="integer seed"):
+        load_refs("synth:abc", cfg, spec)
+    with pytest.raises(XMorphError, match="recipe's own seed"):
+        load_refs(f"synth:{cfg.references.seed}", cfg, spec)
+    tiny = load_track_config("recipes/go2_locomotion.yaml", overrides=TINY)
+    with pytest.raises(XMorphError, match="not 'synth'"):
+        load_refs("synth:777", tiny, spec)

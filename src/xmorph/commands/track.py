@@ -132,7 +132,8 @@ def add_eval_tracker(eval_subparsers) -> None:
     p.add_argument("--policy", default=None, help="student or teacher run folder (or its checkpoint.pt)")
     p.add_argument("--compare", nargs=2, metavar=("RUN_UNCORRECTED", "RUN_CORRECTED"), default=None,
                    help="the paper's ablation: two trackers on the same references, Table 2 layout")
-    p.add_argument("--refs", default=None, help="folder of .npz reference clips (default: the recipe's held-out split)")
+    p.add_argument("--refs", default=None, help="folder of .npz reference clips, or synth:SEED (the recipe's synthesized "
+                   "set drawn with another seed: clips never trained on); default: the recipe's held-out split")
     p.add_argument("--randomise", action="store_true", help="domain randomisation and observation noise on")
     p.add_argument("--video", default=None, help="write worst | best clip (executed, reference ghost) to .mp4/.gif")
     p.add_argument("--window", type=float, default=0.0,

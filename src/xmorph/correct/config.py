@@ -80,6 +80,9 @@ class ContactConfig:
     ground_height: float = 0.0        # m, z of the floor
     smooth_passes: int = 1            # passes of the [0.25, 0.5, 0.25] temporal filter
     source_gate: bool = True          # gate skating/grounding by the source clip's contact when one is given
+    # also ground the corrected clip's *own* slow, low feet (the same rule on the output, no gradient): a foot
+    # the corrector slowed down must land, not hover (not in the paper)
+    own_contact: bool = False
 
 
 @dataclass

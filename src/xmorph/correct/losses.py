@@ -137,7 +137,8 @@ class CorrectorLoss(nn.Module):
     optional ``source_gate`` (source-robot contact per frame; multiplies the skating and grounding weights),
     ``residual`` [n + 4] and ``("corrected", joint_pos | root_pos | root_quat)``. Writes a TensorDict [] with
     ``loss_<term>`` (weighted) for every term of :data:`LOSS_TERMS`; ``raw`` holds the unweighted values.
-    Terms with weight 0 are still computed (for logging).
+    Terms with weight 0 are still computed (for logging). With ``contact.own_contact`` the grounding weight is
+    the larger of the input's contact and the corrected clip's own (same rule, no gradient).
     """
 
     def __init__(self, spec, weights: LossConfig | None = None, fps: float = 30.0, contact: ContactConfig | None = None):
@@ -153,6 +154,7 @@ class CorrectorLoss(nn.Module):
         self.register_buffer("lower", limits[:, 0])
         self.register_buffer("upper", limits[:, 1])
         contact = contact or ContactConfig()
+        self.contact = contact
         self.ground_height = contact.ground_height
         self.ground_margin = contact.ground_margin
 
@@ -169,6 +171,11 @@ class CorrectorLoss(nn.Module):
         if gate is not None:
             weight = weight * gate.unsqueeze(-1)
         feet, height = self.foot_heights(q, pos, quat)
+        ground_w = weight
+        if self.contact.own_contact:
+            with torch.no_grad():
+                own = soft_contact(height, foot_speed(feet, self.fps), self.contact)
+            ground_w = torch.maximum(weight, own * gate.unsqueeze(-1) if gate is not None else own)
         xy, z, yaw_rate = root_velocity_preservation(pos, heading(quat), td["root_pos"], heading(td["root_quat"]),
                                                      self.fps, mask)
         raw = {
@@ -180,7 +187,7 @@ class CorrectorLoss(nn.Module):
                                  if self.weights.joint_acc_norm == "input" else joint_acceleration_smoothness(q, mask)),
             "skating": skating(feet, weight, self.fps, pair_mask(mask)),
             "scuffing": scuffing(feet, height, self.ground_margin, self.fps, pair_mask(mask)),
-            "grounding": grounding(height, weight * mask.unsqueeze(-1)),
+            "grounding": grounding(height, ground_w * mask.unsqueeze(-1)),
             "support": support(height, mask if gate is None else mask * gate),
             "joint_limits": joint_limit_violation(q, self.lower, self.upper, mask),
         }

@@ -89,8 +89,29 @@ def load_policy(run: str | Path, recipe: str | None = None, profile: str | None 
     return Policy("teacher", cfg, str(run), None, None)  # net bound to the env in evaluate()
 
 
+def _fresh_synth(refs: str, cfg, spec) -> tuple[list[MotionClip], str]:
+    import dataclasses
+
+    from xmorph.track.reference import synthesize_references
+
+    seed = refs.partition(":")[2]
+    if not seed.lstrip("-").isdigit():
+        raise XMorphError(f"--refs {refs}: expected synth:SEED with an integer seed, e.g. synth:777")
+    if cfg.references.source != "synth":
+        raise XMorphError(f"--refs {refs}: the recipe's track.references.source is {cfg.references.source!r}, not "
+                          "'synth' — pass a folder of clips instead")
+    if int(seed) == cfg.references.seed:
+        raise XMorphError(f"--refs {refs}: that is the recipe's own seed (its training clips) — pick another")
+    clips = synthesize_references(spec, dataclasses.replace(cfg.references, seed=int(seed)))
+    return clips, f"the recipe's synthesized set drawn with seed {seed} ({len(clips)} clips; only 'stand' repeats)"
+
+
 def load_refs(refs: str | Path | None, cfg, spec) -> tuple[list[MotionClip], str]:
-    """Clips of ``refs`` (a folder of .npz or one .npz), or the recipe's held-out split (else its training clips)."""
+    """Clips of ``refs`` — a folder of .npz, one .npz, or ``synth:SEED``: the recipe's whole synthesized
+    reference set drawn again with that seed (clips never trained on; only ``stand`` is the same under any
+    seed) — or, without ``refs``, the recipe's held-out split (else its training clips)."""
+    if refs and str(refs).startswith("synth:"):
+        return _fresh_synth(str(refs), cfg, spec)
     if refs:
         path = Path(refs)
         files = [path] if path.is_file() else sorted(path.glob("*.npz"))
