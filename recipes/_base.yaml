@@ -10,7 +10,7 @@ correct:                         # paper Table 9 (xmorph.correct.config) plus th
   loss:                          # "Beyond Table 9"): moving feet lift or stop, some foot always down, slow feet land
     scuffing: 2.0
     support: 10.0
-    grounding: 100.0
+    grounding: 300.0
   contact: {contact_speed: 0.1, own_contact: true}
 causal: {}                       # paper Table 7 (xmorph.causal.config)
 profiles:
