@@ -27,7 +27,8 @@ For every clip (and pooled over all frames of all clips) it prints:
 - **end effectors** (loco-manipulation tasks only): ``xmorph.retarget.quality.ee_correlation`` of the source
   hands vs the target limbs (heading frame, per robot size, per-clip mean removed), pooled over the ``--ee-in``
   clips (default the ``--in`` clips; give G1 clips with arm raises/reaches, e.g. synthesized ``raise_limb``,
-  ``reach``, ``wave_limb``, ``walk_reach``).
+  ``reach``, ``wave_limb``, ``walk_reach``), and per clip (``per_clip``: a pooled figure can hide a limb that
+  follows on some clips and moves against the hand on others).
 - **throughput**: frames/s of batched inference on this CPU (``retarget_clips``, best of 3 runs after a warm-up).
 """
 
@@ -202,7 +203,8 @@ def main(argv=None) -> int:
 
         ee_src = load_clips(args.ee_in, src_spec.name) if args.ee_in else clips
         ee_dst = retarget_clips(net, ee_src, batch_size=args.batch, fps=meta["fps"]) if args.ee_in else out
-        ee = {"clips": [c.name for c in ee_src], "pairs": ee_correlation(ee_src, ee_dst, net.task)}
+        ee = {"clips": [c.name for c in ee_src], "pairs": ee_correlation(ee_src, ee_dst, net.task),
+              "per_clip": {s.name: ee_correlation([s], [t], net.task) for s, t in zip(ee_src, ee_dst)}}
     table1 = reference_metrics_batch(out, dst_spec)
     pool["slip"], pool["float"] = table1["foot_slip"], table1["floating_err"]
     result = {"checkpoint": str(args.checkpoint), "task": meta["task"], "step": meta.get("step"),
@@ -232,6 +234,9 @@ def main(argv=None) -> int:
               "Pearson per axis, all axes, RMS gain")
         for pair, r in ee["pairs"].items():
             print(f"  {pair:<28} " + "  ".join(f"{k} {r[k]:6.3f}" for k in ("x", "y", "z", "xyz", "gain")))
+        print("  per clip, z (up) correlation of each pair:")
+        for clip, pairs in ee["per_clip"].items():
+            print(f"    {clip:<26} " + "  ".join(f"{pair} {r['z']:6.2f}" for pair, r in pairs.items()))
     print(f"\njoint-limit violations: {pool['limit_violations']} joints in saved clips, "
           f"{pool['clamped']} joint-frames clamped at inference")
     print(f"inference: {frames} frames in {min(times):.2f} s = {frames / min(times):.0f} frames/s "

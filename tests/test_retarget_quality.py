@@ -53,3 +53,35 @@ def test_ee_correlation_still_target_and_bad_input(task):
         ee_correlation([src], [src], load_task("go2_locomotion"))
     with pytest.raises(XMorphError, match="matching"):
         ee_correlation([src], [], task)
+
+
+def test_benchmark_reports_ee_per_clip(tmp_path, capsys):
+    """benchmarks/retarget_quality.py on a 2-step go2_locomanip run: pooled and per-clip EE correlations, one row
+    per --ee-in clip, each the library function on that clip alone."""
+    import importlib.util
+    import json
+    from pathlib import Path
+
+    from retarget_helpers import clip_set, tiny_config
+    from xmorph.retarget.infer import load_checkpoint, retarget_clips
+    from xmorph.retarget.train import train
+
+    lm = load_task("go2_locomanip")
+    train(lm, tiny_config("go2_locomanip"), clip_set(lm.source), clip_set(lm.target), tmp_path / "run", progress=False)
+    held = tmp_path / "held"
+    held.mkdir()
+    for i, clip in enumerate(clip_set(lm.source, count=2)):
+        clip.name = f"clip{i}"
+        clip.save(held / f"clip{i}.npz")
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "retarget_quality.py"
+    spec = importlib.util.spec_from_file_location("retarget_quality", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    assert bench.main(["--checkpoint", str(tmp_path / "run"), "--in", str(held), "--ee-in", str(held), "--json"]) == 0
+    ee = json.loads(capsys.readouterr().out)["ee_correlation"]
+    assert sorted(ee["per_clip"]) == ["clip0", "clip1"] and set(ee["per_clip"]["clip0"]) == set(ee["pairs"])
+    net, _ = load_checkpoint(tmp_path / "run")
+    src = [MotionClip.load(held / "clip0.npz")]
+    alone = ee_correlation(src, retarget_clips(net, src, batch_size=16), lm)
+    pair = next(iter(alone))
+    assert alone[pair]["z"] == pytest.approx(ee["per_clip"]["clip0"][pair]["z"], abs=1e-6, nan_ok=True)
