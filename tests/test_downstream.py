@@ -118,6 +118,11 @@ def test_train_and_eval_task_smoke(tmp_path, capsys):
     payload = json.loads(capsys.readouterr().out)
     assert payload["variants"]["shaping"]["seeds"] == [0]
     assert (out / "curves.png").stat().st_size > 0
+    assert main(["eval", "task", str(out), "--reevaluate", "--json"]) == 0         # rewrites run.json in place
+    capsys.readouterr()
+    again = json.loads((run / "run.json").read_text())
+    assert set(again) == set(record) and again["eval"]["worlds"] == record["eval"]["worlds"]
+    assert sorted(p.name for p in run.iterdir() if "tmp" in p.name) == []
 
 
 def test_reference_clips_start_at_the_scene_origin(tmp_path):

@@ -100,18 +100,13 @@ def cmd_eval_task(args) -> int:
 
 def reevaluate(runs: dict) -> None:
     """Evaluate each run's final checkpoint again (same seed as at training) and rewrite its run.json."""
-    import json
-
-    from xmorph.downstream.train import evaluate_run
+    from xmorph.downstream.train import evaluate_run, write_json
 
     for recs in runs.values():
         for rec in recs:
             rec["eval"] = evaluate_run(rec["recipe"], rec["profile"], Path(rec["dir"]) / "checkpoint.pt",
                                        seed=1000 + rec["seed"])
-            record = {k: v for k, v in rec.items() if k not in ("history", "dir")}
-            tmp = Path(rec["dir"]) / "run.json.tmp"
-            tmp.write_text(json.dumps(record, indent=2, default=float))
-            tmp.replace(Path(rec["dir"]) / "run.json")
+            write_json(Path(rec["dir"]) / "run.json", {k: v for k, v in rec.items() if k not in ("history", "dir")})
 
 
 def _pm(mean: float, half: float, digits: int = 2) -> str:

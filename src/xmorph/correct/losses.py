@@ -153,15 +153,12 @@ class CorrectorLoss(nn.Module):
         limits = torch.as_tensor(spec.joint_limits, dtype=torch.float32)
         self.register_buffer("lower", limits[:, 0])
         self.register_buffer("upper", limits[:, 1])
-        contact = contact or ContactConfig()
-        self.contact = contact
-        self.ground_height = contact.ground_height
-        self.ground_margin = contact.ground_margin
+        self.contact = contact or ContactConfig()
 
     def foot_heights(self, joint_pos, root_pos, root_quat) -> tuple[torch.Tensor, torch.Tensor]:
         """World foot points [B, T, K, 3] and contact-surface heights [B, T, K] (m above the ground)."""
         pos = self.fk(joint_pos, root_pos, root_quat).pos
-        return pos, pos[..., 2] - self.foot_offset - self.ground_height
+        return pos, pos[..., 2] - self.foot_offset - self.contact.ground_height
 
     def forward(self, td: TensorDict) -> TensorDict:
         mask = td["mask"].to(torch.float32)
@@ -186,7 +183,7 @@ class CorrectorLoss(nn.Module):
             "smooth_joint_acc": (relative_joint_acceleration(q, td["joint_pos"], mask)
                                  if self.weights.joint_acc_norm == "input" else joint_acceleration_smoothness(q, mask)),
             "skating": skating(feet, weight, self.fps, pair_mask(mask)),
-            "scuffing": scuffing(feet, height, self.ground_margin, self.fps, pair_mask(mask)),
+            "scuffing": scuffing(feet, height, self.contact.ground_margin, self.fps, pair_mask(mask)),
             "grounding": grounding(height, ground_w * mask.unsqueeze(-1)),
             "support": support(height, mask if gate is None else mask * gate),
             "joint_limits": joint_limit_violation(q, self.lower, self.upper, mask),

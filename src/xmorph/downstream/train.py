@@ -139,7 +139,7 @@ def train_variant(recipe, profile, prior: str, seed: int, out: str | Path, itera
     record = {"recipe": str(recipe), "profile": profile, "prior": prior, "seed": int(seed), "robot": cfg.robot,
               "reference": reference_source(task), "iterations": summary["iterations"], "eval": evaluation,
               "warmstart_from": str(init) if init else None}
-    _write_json(out / "run.json", record)
+    write_json(out / "run.json", record)
     return record
 
 
@@ -206,8 +206,9 @@ def evaluate_run(recipe, profile, checkpoint: str | Path, seed: int = 0, worlds:
     return result
 
 
-def _write_json(path: Path, payload: dict) -> None:
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(payload, indent=2, default=float))
-    tmp.replace(path)
+def write_json(path: Path, payload: dict) -> None:
+    """``payload`` as indented JSON at ``path``, written atomically (a run record is never half-written)."""
+    from xmorph.spec.yaml_io import write_text_atomic
+
+    write_text_atomic(path, json.dumps(payload, indent=2, default=float))
 

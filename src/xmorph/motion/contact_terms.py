@@ -35,7 +35,7 @@ def skating(foot_pos: torch.Tensor, weight: torch.Tensor, fps: float,
     w = 0.5 * (weight[..., 1:, :] + weight[..., :-1, :])
     if step_weight is not None:
         w = w * step_weight.unsqueeze(-1)
-    return (horizontal_steps(foot_pos, fps) * w).sum() / w.sum().clamp(min=1e-6)
+    return _weighted_mean(horizontal_steps(foot_pos, fps), w)
 
 
 def grounding(height: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
@@ -43,7 +43,7 @@ def grounding(height: torch.Tensor, weight: torch.Tensor) -> torch.Tensor:
 
     0 iff every weighted foot rests exactly on the ground (h = 0), or nothing is weighted.
     """
-    return (height ** 2 * weight).sum() / weight.sum().clamp(min=1e-6)
+    return _weighted_mean(height ** 2, weight)
 
 
 def scuffing(foot_pos: torch.Tensor, height: torch.Tensor, margin: float, fps: float,
