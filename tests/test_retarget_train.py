@@ -124,9 +124,11 @@ def test_ddp_gloo_two_processes(tmp_path, run):
     script.write_text(DDP_SCRIPT.format(tests=str(Path(__file__).parent), out=str(tmp_path / "ddp")))
     torchrun = Path(sys.executable).parent / "torchrun"
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    done = subprocess.run([str(torchrun), "--standalone", "--nproc_per_node", "2", str(script)], env=env,
-                          capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr[-2000:]
+    logs = tmp_path / "logs"  # each rank's stderr in its own file, so a failure names the rank's own error
+    done = subprocess.run([str(torchrun), "--standalone", "--nproc_per_node", "2", "--log-dir", str(logs),
+                           "--redirects", "2", str(script)], env=env, capture_output=True, text=True, timeout=120)
+    rank_errors = "\n".join(f"--- {f.relative_to(logs)}:\n{f.read_text()[-1500:]}" for f in sorted(logs.rglob("stderr.log")))
+    assert done.returncode == 0, f"{done.stderr[-1000:]}\n{rank_errors}"
     ddp, single = _weights(tmp_path / "ddp" / "last.pt"), _weights(run[0] / "last.pt")
     assert set(ddp) == set(single)
     assert all(torch.isfinite(v).all() for k, v in ddp.items() if v.is_floating_point() and not k.endswith(".mask"))

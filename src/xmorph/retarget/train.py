@@ -149,12 +149,24 @@ def validate(loss_fn: RetargetLoss, val: dict[str, torch.Tensor], batch: int) ->
 
 def train(task: TaskSpec | str, cfg: RetargetConfig, source_clips: list[MotionClip], target_clips: list[MotionClip],
           out: str | Path, *, resume: bool = False, progress: bool = True, log=None) -> dict:
-    """Train (or resume) a retargeter into run directory ``out``; returns the final summary dict."""
-    task = load_task(task) if isinstance(task, str) else task
-    out = Path(out)
+    """Train (or resume) a retargeter into run directory ``out``; returns the final summary dict.
+
+    Under ``torchrun`` it joins (or creates, and then destroys on the way out) the default process group: a gloo
+    group left for interpreter shutdown to tear down can abort the process (SIGABRT) after training finished."""
     world = int(os.environ.get("WORLD_SIZE", "1"))
-    if world > 1 and not dist.is_initialized():
+    owns_group = world > 1 and not dist.is_initialized()
+    if owns_group:
         dist.init_process_group("nccl" if torch.cuda.is_available() else "gloo")
+    try:
+        return _train(load_task(task) if isinstance(task, str) else task, cfg, source_clips, target_clips, Path(out),
+                      world=world, resume=resume, progress=progress, log=log)
+    finally:
+        if owns_group:
+            dist.destroy_process_group()
+
+
+def _train(task: TaskSpec, cfg: RetargetConfig, source_clips: list[MotionClip], target_clips: list[MotionClip],
+           out: Path, *, world: int, resume: bool, progress: bool, log) -> dict:
     rank = dist.get_rank() if world > 1 else 0
     device = pick_device(cfg.train.device)
     if cfg.train.threads:
