@@ -1,9 +1,12 @@
 """FK against MuJoCo: 100 random configurations with random root poses, every shipped robot."""
 
+import pytest
 import torch
 
+from xmorph.errors import XMorphError
 from xmorph.kinematics import ForwardKinematics
 from xmorph.kinematics.validate import fk_max_error
+from xmorph.spec.robot import load_robot
 
 
 def test_fk_matches_mj_kinematics(robot):
@@ -23,3 +26,8 @@ def test_fk_is_differentiable_and_batched():
     assert out.pos.shape == (2, 5, 4, 3) and out.rot.shape == (2, 5, 4, 3, 3)
     out.pos[..., 2].sum().backward()
     assert torch.isfinite(q.grad).all() and q.grad.abs().sum() > 0
+
+
+def test_unknown_frame_names_the_robot_and_the_known_frames():
+    with pytest.raises(XMorphError, match=r"go2: no body or site named \['FL_paw'\].*FL_foot"):
+        ForwardKinematics(load_robot("go2"), frames=["FL_paw"])

@@ -93,6 +93,25 @@ def test_end_effector_displacement():
     assert L.ee_displacement_loss(src * 0.5, src, 5) > 0
 
 
+def test_end_effector_direction():
+    """Scale-free: 0 for a smaller path the same way, 2 for one against the hand, 1 for a still paw (with a
+    bounded gradient); a hand that does not move does not count."""
+    torch.manual_seed(0)
+    src = 0.1 * torch.randn(2, 10, 2, 3)
+    shift = torch.tensor([0.3, -0.2, 0.1])
+    assert L.ee_direction_loss(0.3 * src + shift, src, 5) < 1e-6
+    assert L.ee_direction_loss(-0.3 * src, src, 5) == pytest.approx(2.0, abs=1e-5)
+    still = torch.zeros_like(src, requires_grad=True)
+    loss = L.ee_direction_loss(still + shift, src, 5)
+    loss.backward()
+    assert float(loss) == pytest.approx(1.0, abs=1e-6) and torch.isfinite(still.grad).all() and still.grad.abs().max() > 0
+    moving_one = src.clone()
+    moving_one[:, :, 1] = 0.0                       # the second hand is still: whatever its paw does is free
+    wild = 0.3 * moving_one
+    wild[:, :, 1] = torch.randn(2, 10, 3)
+    assert L.ee_direction_loss(wild, moving_one, 5) < 1e-6
+
+
 @pytest.fixture(scope="module")
 def loss_module():
     torch.manual_seed(0)

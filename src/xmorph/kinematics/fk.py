@@ -14,6 +14,8 @@ import pytorch_kinematics.mjcf as pk_mjcf
 import torch
 from pytorch_kinematics.transforms import quaternion_to_matrix as quat_to_matrix
 
+from xmorph.errors import XMorphError
+
 # pytorch-kinematics 0.10 keys its joint-type map by mujoco enums but looks it up with plain ints
 # (``joint.type[0]``), which raises KeyError with MuJoCo 4: re-key it by int.
 pk_mjcf.JOINT_TYPE_MAP = {int(k): v for k, v in pk_mjcf.JOINT_TYPE_MAP.items()}
@@ -68,6 +70,11 @@ class ForwardKinematics(torch.nn.Module):
             frames = [model.body(b).name for b in range(1, model.nbody)] + [model.site(s).name
                                                                            for s in range(model.nsite)]
         self.names = list(frames)
+        unknown = [f for f in self.names if f not in self.chain.frame_to_idx]
+        if unknown:
+            raise XMorphError(f"{spec.name}: no body or site named {unknown} in its MJCF below {spec.root_body!r} "
+                              f"(known: {sorted(self.chain.frame_to_idx)}) — use one of those names, or add the "
+                              "site to the robot's MJCF")
         self._frame_idx = self.chain.get_frame_indices(*self.names)
         # The chain's root link carries the root body's pose in the world; FK is wanted relative to it.
         rb = model.body(spec.root_body)

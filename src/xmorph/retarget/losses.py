@@ -23,7 +23,7 @@ from xmorph.retarget.modules import RetargetNet
 
 LOSS_KEYS = ("loss_rec", "loss_adv", "loss_cycle_latent", "loss_cycle_fk", "loss_cycle_motion", "loss_retar_vel",
              "loss_retar_yaw", "loss_joint_limits", "loss_skating", "loss_grounding", "loss_scuffing",
-             "loss_support", "loss_ee")
+             "loss_support", "loss_ee", "loss_ee_direction")
 
 # User loss terms (plug-ins): name → fn(loss_module, batch) -> scalar tensor, weighted by the recipe's
 # ``retarget.loss.extra: {name: weight}`` and logged as ``loss_<name>``. ``batch`` is the source → target
@@ -143,6 +143,27 @@ def ee_displacement_loss(pos_dst: torch.Tensor, pos_src: torch.Tensor, ref_frame
     return mse(d_dst, d_src.detach())
 
 
+def ee_direction_loss(pos_dst: torch.Tensor, pos_src: torch.Tensor, ref_frames: int = 5,
+                      min_rms: float = 0.01) -> torch.Tensor:
+    """End-effector direction: 1 − cosine of each target EE's displacement path and its source's (positions
+    [..., T, E, 3], root frame, m; displacements as :func:`ee_displacement_loss`, each path flattened over T × 3),
+    averaged over windows and EEs weighted by the source path's RMS, so a hand that barely moves counts little.
+
+    Scale-free, unlike the displacement MSE: a Go2 paw cannot rise as far as a G1 hand, and a small paw moving
+    against the hand costs the MSE little — here it costs 2, a paw moving with the hand 0. The target RMS is
+    floored at ``min_rms`` (m) so a still paw gets a bounded gradient. Zero exactly when every moving source EE
+    path is a positive multiple of its target's."""
+    k = max(1, min(ref_frames, pos_dst.shape[-3]))
+    d_dst = (pos_dst - pos_dst[..., :k, :, :].mean(-3, keepdim=True)).transpose(-3, -2).flatten(-2)   # [..., E, 3T]
+    d_src = (pos_src - pos_src[..., :k, :, :].mean(-3, keepdim=True)).transpose(-3, -2).flatten(-2).detach()
+    n = d_src.shape[-1] / 3
+    rms_src = (d_src.square().sum(-1) / n).sqrt()
+    rms_dst = (d_dst.square().sum(-1) / n).clamp_min(min_rms ** 2).sqrt()      # clamp first: no 0 · ∞ gradient
+    cos = (d_dst * d_src).sum(-1) / n / (rms_src.clamp_min(1e-9) * rms_dst)
+    weight = rms_src / rms_src.sum().clamp_min(1e-9)
+    return (weight * (1.0 - cos)).sum()
+
+
 # ---------------------------------------------------------------------------------------------- module
 class RetargetLoss(LossModule):
     """All generator losses of one training step, both directions (source→target and target→source).
@@ -255,7 +276,8 @@ class RetargetLoss(LossModule):
 
     def _physics(self, raw_src, local_src, raw_dst, local_dst) -> dict[str, torch.Tensor]:
         net, cfg = self.net, self.cfg
-        terms = {k: torch.zeros(()) for k in ("loss_skating", "loss_grounding", "loss_scuffing", "loss_support", "loss_ee")}
+        terms = {k: torch.zeros(()) for k in ("loss_skating", "loss_grounding", "loss_scuffing", "loss_support", "loss_ee",
+                                           "loss_ee_direction")}
         if cfg.skating or cfg.grounding or cfg.scuffing or cfg.support:
             ci_s = self.net.fk["source"].names
             ci_t = self.net.fk["target"].names
@@ -283,11 +305,14 @@ class RetargetLoss(LossModule):
                 terms["loss_scuffing"] = cfg.scuffing * scuffing(feet, height, cfg.ground_margin, self.fps)
             if cfg.support:    # some foot down whenever the source has one down
                 terms["loss_support"] = cfg.support * support(height, src_gate)
-        if cfg.ee and net.ees["target"]:
+        if (cfg.ee or cfg.ee_direction) and net.ees["target"]:
             names_s, names_t = net.fk["source"].names, net.fk["target"].names
             src = local_src[..., [names_s.index(e) for e in net.ees["source"]], :].detach()
             dst = local_dst[..., [names_t.index(e) for e in net.ees["target"]], :]
-            terms["loss_ee"] = cfg.ee * ee_displacement_loss(dst, src, cfg.ee_ref_frames)
+            if cfg.ee:
+                terms["loss_ee"] = cfg.ee * ee_displacement_loss(dst, src, cfg.ee_ref_frames)
+            if cfg.ee_direction:
+                terms["loss_ee_direction"] = cfg.ee_direction * ee_direction_loss(dst, src, cfg.ee_ref_frames)
         return terms
 
     def discriminator_loss(self, tensordict: TensorDict, losses: TensorDict) -> TensorDict:
