@@ -3,3 +3,5 @@
 name: b2_z1_locomanip
 extends: b2_z1_locomotion.yaml
 task: b2_z1_locomanip
+retarget:                        # ours, not in Table 6: the paw / gripper path must point the way the hand's does
+  loss: {ee_direction: 10.0}     # (docs/retargeter.md, "Loco-manipulation: end-effector correlation")

@@ -3,3 +3,5 @@
 name: go2_locomanip
 extends: go2_locomotion.yaml
 task: go2_locomanip
+retarget:                        # ours, not in Table 6: the paw / gripper path must point the way the hand's does
+  loss: {ee_direction: 10.0}     # (docs/retargeter.md, "Loco-manipulation: end-effector correlation")

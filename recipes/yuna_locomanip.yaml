@@ -3,3 +3,5 @@
 name: yuna_locomanip
 extends: yuna_locomotion.yaml
 task: yuna_locomanip
+retarget:                        # ours, not in Table 6: the paw / gripper path must point the way the hand's does
+  loss: {ee_direction: 10.0}     # (docs/retargeter.md, "Loco-manipulation: end-effector correlation")
