@@ -149,6 +149,25 @@ def test_corrector_loss_zero_on_a_clean_standing_clip(go2):
                                                                                                       abs=2e-5)
 
 
+def test_contact_terms_act_on_the_task_contacts_only(go2):
+    """A loco-manipulation corrector (``feet`` = the task's target contacts) leaves a raised paw alone."""
+    from xmorph.correct import CorrectorLoss, make_corrector, prepare_batch
+    from xmorph.correct.data import point_heights
+
+    clip = standing(go2)
+    q = clip.joint_pos.clone()
+    q[:, go2.joint_names.index("FR_calf_joint")] -= 0.15          # the FR paw held ~2 cm up, still
+    clip.data["joint_pos"] = q
+    h, _ = point_heights(clip, go2, ["FR_foot"])
+    assert 0.01 < float(h[0, 0]) < 0.04
+    others = ["FL_foot", "RL_foot", "RR_foot"]
+    model = make_corrector(go2)
+    every_foot = CorrectorLoss(go2)(model(prepare_batch([clip], go2)))["raw", "grounding"]
+    contacts_only = CorrectorLoss(go2, feet=others)(model(prepare_batch([clip], go2, feet=others)))
+    assert float(every_foot) > 1e-5 and float(contacts_only["raw", "grounding"]) < 1e-8
+    assert prepare_batch([clip], go2, feet=others)["contact"].shape[-1] == 3
+
+
 # ---------------------------------------------------------------------------------------------- module
 def test_module_identity_at_start_bounded_and_frozen(go2):
     from xmorph.correct import IN_KEYS, OUT_KEYS, make_corrector, prepare_batch
@@ -195,7 +214,7 @@ def test_train_two_steps_resume_and_correct_clip(go2, tmp_path):
     s2 = train_corrector(clips, go2, cfg, tmp_path / "run", resume=True)
     assert s2["epochs"] == 2
     model, meta = load_corrector(tmp_path / "run" / "last.pt")
-    assert meta["robot"] == "go2" and meta["epoch"] == 2
+    assert meta["robot"] == "go2" and meta["epoch"] == 2 and meta["feet"] == list(go2.feet)
     fixed = correct_clip(tmp_path / "run", clips[0])
     assert fixed.num_frames == clips[0].num_frames and fixed.meta["corrected"]
 

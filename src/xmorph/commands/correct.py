@@ -65,6 +65,7 @@ def cmd_train_correct(args) -> int:
                           f"lr {r['lr']:.2e}  {r['elapsed_s']:.0f}s", highlight=False)
 
     summary = train_corrector(clips, task.target, cfg, args.out, resume=args.resume, gates=gates, task=task.name,
+                              feet=task.target_contacts,
                               progress=progress)
     summary["source_gated_clips"] = len(gates or {})
     emit(summary, args.json)

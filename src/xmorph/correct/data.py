@@ -21,12 +21,11 @@ def _pad(x: torch.Tensor, length: int) -> torch.Tensor:
 
 def point_heights(clip: MotionClip, spec, names: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
     """Contact-surface heights [T, K] (m) and horizontal speeds [T, K] (m/s) of points ``names`` along ``clip``."""
-    from xmorph.metrics.common import foot_contact_offsets
+    from xmorph.metrics.common import contact_offsets
     from xmorph.motion.fk import clip_points
 
     pos = clip_points(clip, spec, names, dtype=torch.float32)
-    offsets = dict(zip(spec.feet, foot_contact_offsets(spec))) if spec.feet else {}
-    off = torch.tensor([float(offsets.get(n, 0.0)) for n in names], dtype=torch.float32)
+    off = torch.as_tensor(contact_offsets(spec, names), dtype=torch.float32)
     return pos[..., 2] - off, foot_speed(pos.unsqueeze(0), clip.fps)[0]
 
 
@@ -37,11 +36,12 @@ def source_gate(source: MotionClip, source_spec, points: list[str], cfg: Contact
 
 
 def prepare_batch(clips: list[MotionClip], spec, cfg: ContactConfig | None = None,
-                  gates: list[torch.Tensor | None] | None = None) -> TensorDict:
+                  gates: list[torch.Tensor | None] | None = None, feet: list[str] | None = None) -> TensorDict:
     """A TensorDict [B, T_max] of ``clips`` (one robot, one fps), padded by repeating the last frame.
 
     Keys: ``joint_pos``, ``root_pos``, ``root_quat`` (float32), ``mask`` (bool), ``contact`` [K] (soft contact
-    of the input's feet, no gradient) and, if every clip has one, ``source_gate``.
+    of the input's ``feet`` — default all of ``spec.feet`` — no gradient) and, if every clip has one,
+    ``source_gate``.
     """
     cfg = cfg or ContactConfig()
     if len({c.fps for c in clips}) > 1:
@@ -51,7 +51,7 @@ def prepare_batch(clips: list[MotionClip], spec, cfg: ContactConfig | None = Non
     rows = []
     for i, clip in enumerate(clips):
         clip.check_robot(spec)
-        h, u = point_heights(clip, spec, list(spec.feet))
+        h, u = point_heights(clip, spec, list(feet or spec.feet))
         contact = soft_contact((h - cfg.ground_height).unsqueeze(0), u.unsqueeze(0), cfg)[0]
         row = {"joint_pos": clip.joint_pos.float(), "root_pos": clip.root_pos.float(),
                "root_quat": clip.root_quat.float(), "contact": contact}

@@ -139,17 +139,22 @@ class CorrectorLoss(nn.Module):
     ``loss_<term>`` (weighted) for every term of :data:`LOSS_TERMS`; ``raw`` holds the unweighted values.
     Terms with weight 0 are still computed (for logging). With ``contact.own_contact`` the grounding weight is
     the larger of the input's contact and the corrected clip's own (same rule, no gradient).
+
+    ``feet`` (default: all of ``spec.feet``) are the points the contact terms act on — the task's target
+    contacts, so that a loco-manipulation limb (a Go2 front paw, a Yuna front leg) is not pulled to the ground.
     """
 
-    def __init__(self, spec, weights: LossConfig | None = None, fps: float = 30.0, contact: ContactConfig | None = None):
+    def __init__(self, spec, weights: LossConfig | None = None, fps: float = 30.0, contact: ContactConfig | None = None,
+                 feet: list[str] | None = None):
         super().__init__()
         from xmorph.kinematics import ForwardKinematics
-        from xmorph.metrics.common import foot_contact_offsets
+        from xmorph.metrics.common import contact_offsets
 
         self.weights = weights or LossConfig()
         self.fps = float(fps)
-        self.fk = ForwardKinematics(spec, frames=list(spec.feet), dtype=torch.float32)
-        self.register_buffer("foot_offset", torch.as_tensor(foot_contact_offsets(spec), dtype=torch.float32))
+        self.feet = list(feet or spec.feet)
+        self.fk = ForwardKinematics(spec, frames=self.feet, dtype=torch.float32)
+        self.register_buffer("foot_offset", torch.as_tensor(contact_offsets(spec, self.feet), dtype=torch.float32))
         limits = torch.as_tensor(spec.joint_limits, dtype=torch.float32)
         self.register_buffer("lower", limits[:, 0])
         self.register_buffer("upper", limits[:, 1])

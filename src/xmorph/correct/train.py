@@ -62,9 +62,10 @@ def collate(rows: list[TensorDict]) -> TensorDict:
 
 
 def train_corrector(clips: list[MotionClip], spec, cfg: CorrectConfig, out: str | Path, *, resume: bool = False,
-                    gates: dict[str, torch.Tensor] | None = None, task: str = "",
+                    gates: dict[str, torch.Tensor] | None = None, task: str = "", feet: list[str] | None = None,
                     progress: Callable[[dict], None] | None = None) -> dict:
-    """Train on ``clips`` (raw references of ``spec``) and write checkpoints to ``out``; returns a summary."""
+    """Train on ``clips`` (raw references of ``spec``) and write checkpoints to ``out``; returns a summary.
+    ``feet``: the points the contact terms act on (the task's target contacts; default all of ``spec.feet``)."""
     from xmorph.motion.dataset import split_by_clip
 
     tc, out = cfg.train, Path(out)
@@ -86,9 +87,9 @@ def train_corrector(clips: list[MotionClip], spec, cfg: CorrectConfig, out: str 
         side = "val" if name in val_names else "train"
         for piece_start, piece in _pieces(clip, tc.max_frames):
             g = None if gate is None else gate[piece_start:piece_start + piece.num_frames]
-            rows[side].append(prepare_batch([piece], spec, cfg.contact, [g] if g is not None else None)[0])
+            rows[side].append(prepare_batch([piece], spec, cfg.contact, [g] if g is not None else None, feet)[0])
     model = make_corrector(spec, cfg.model, fps).to(device)
-    loss_fn = CorrectorLoss(spec, cfg.loss, fps, cfg.contact).to(device)
+    loss_fn = CorrectorLoss(spec, cfg.loss, fps, cfg.contact, feet).to(device)
     opt = torch.optim.AdamW(model.parameters(), lr=tc.lr, weight_decay=tc.weight_decay)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(tc.epochs, 1))
     start_epoch, best, history = 0, float("inf"), []
@@ -98,7 +99,8 @@ def train_corrector(clips: list[MotionClip], spec, cfg: CorrectConfig, out: str 
         sched.load_state_dict(state["scheduler"])
         start_epoch, best, history = state["epoch"], state["best_val"], state.get("history", [])
         torch.set_rng_state(state["rng"])
-    meta = {"version": CHECKPOINT_VERSION, "robot": spec.name, "task": task, "fps": fps, "config": cfg.to_dict(),
+    meta = {"version": CHECKPOINT_VERSION, "robot": spec.name, "task": task, "feet": loss_fn.feet, "fps": fps,
+            "config": cfg.to_dict(),
             "train_clips": train_names, "val_clips": val_names}
     t0 = time.perf_counter()
     for epoch in range(start_epoch, tc.epochs):

@@ -59,14 +59,19 @@ def local_root_velocity(clip: MotionClip) -> torch.Tensor:
 
 # ---------------------------------------------------------------------------------------------- feet
 def foot_contact_offsets(spec) -> np.ndarray:
-    """Per foot point of ``spec.feet`` [K]: its height (m) above the floor when that foot rests on a flat floor.
+    """Per foot point of ``spec.feet`` [K]: its height (m) above the floor when that foot rests on a flat floor."""
+    return contact_offsets(spec, spec.feet)
 
-    A foot point that is the centre of a collision sphere of its own body (Go2, B2, Yuna) sits one radius above
+
+def contact_offsets(spec, names) -> np.ndarray:
+    """Per point of ``names`` (sites or bodies of ``spec``) [K]: its height (m) above a flat floor it rests on.
+
+    A point that is the centre of a collision sphere of its own body (Go2, B2, Yuna feet) sits one radius above
     the floor; any other point is taken to lie on the contact surface itself (G1's sole sites ``*_toe``/``*_heel``).
     """
     model = spec.robot_model
     offsets = []
-    for name in spec.feet:
+    for name in names:
         site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, name)
         if site >= 0:
             body, point = int(model.site_bodyid[site]), np.array(model.site_pos[site])

@@ -141,7 +141,7 @@ def run_correct_train(ctx: StageContext) -> dict:
     preset = ctx.recipe.preset(PROFILES)  # the stage's own sized preset along the profile chain
     cfg = CorrectConfig.from_mapping(ctx.recipe.sections.get("correct"), str(ctx.recipe.file), "correct", profile=preset)
     summary = train_corrector(_clips(ctx.inputs["retarget"] / "raw", _split(ctx, "train")), ctx.task.target, cfg, ctx.out,
-                              resume=ctx.resume, task=ctx.task.name)
+                              resume=ctx.resume, task=ctx.task.name, feet=ctx.task.target_contacts)
     return {k: v for k, v in summary.items() if isinstance(v, (int, float, str))}
 
 
