@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 import torch
 from tensordict import TensorDict
@@ -110,6 +112,27 @@ def test_end_effector_direction():
     wild = 0.3 * moving_one
     wild[:, :, 1] = torch.randn(2, 10, 3)
     assert L.ee_direction_loss(wild, moving_one, 5) < 1e-6
+
+
+def test_balanced_partitions():
+    assert L.balanced_partitions(4).tolist() == [[1, 1, -1, -1], [1, -1, 1, -1], [1, -1, -1, 1]]
+    assert L.balanced_partitions(6).shape == (10, 6) and (L.balanced_partitions(6).sum(-1) == 0).all()
+
+
+def test_gait_sync():
+    """0 when some split of the target's feet steps with the source's left/right (either sign), more for a
+    target striding at half the frequency, 1 for still feet; a still source counts for nothing."""
+    t = torch.arange(32) / 30.0
+    step = torch.sin(2 * math.pi * 1.5 * t)
+    src = torch.stack([0.05 * step, 0.05 * step, -0.05 * step, -0.05 * step], -1)[None]   # left toe/heel, right
+    trot = torch.stack([step, -step, -step, step], -1)[None] * 0.03                        # FL+RR vs FR+RL
+    half = torch.sin(2 * math.pi * 0.75 * t)
+    slow = torch.stack([half, -half, -half, half], -1)[None] * 0.03
+    assert L.gait_sync_loss(trot, src) < 1e-5 and L.gait_sync_loss(-trot, src) < 1e-5
+    assert 0.3 < L.gait_sync_loss(slow, src) < 1.0
+    assert L.gait_sync_loss(torch.zeros(1, 32, 4), src) == pytest.approx(1.0)
+    standing = torch.cat([src, torch.zeros_like(src)])                   # the second window's source stands still
+    assert L.gait_sync_loss(torch.cat([trot, slow]), standing) < 1e-5
 
 
 @pytest.fixture(scope="module")

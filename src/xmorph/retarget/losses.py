@@ -23,7 +23,7 @@ from xmorph.retarget.modules import RetargetNet
 
 LOSS_KEYS = ("loss_rec", "loss_adv", "loss_cycle_latent", "loss_cycle_fk", "loss_cycle_motion", "loss_retar_vel",
              "loss_retar_yaw", "loss_joint_limits", "loss_skating", "loss_grounding", "loss_scuffing",
-             "loss_support", "loss_ee", "loss_ee_direction")
+             "loss_support", "loss_ee", "loss_ee_direction", "loss_gait_sync")
 
 # User loss terms (plug-ins): name → fn(loss_module, batch) -> scalar tensor, weighted by the recipe's
 # ``retarget.loss.extra: {name: weight}`` and logged as ``loss_<name>``. ``batch`` is the source → target
@@ -164,6 +164,40 @@ def ee_direction_loss(pos_dst: torch.Tensor, pos_src: torch.Tensor, ref_frames: 
     return (weight * (1.0 - cos)).sum()
 
 
+def balanced_partitions(k: int) -> torch.Tensor:
+    """The ways to split k feet into two equal groups, as ±1 rows [P, k] (first foot always +1; k odd: the
+    larger group +1): k = 4 → the trot, pace and bound pairings; k = 6 → 10 splits, the tripods among them."""
+    from itertools import combinations
+
+    rows = []
+    for plus in combinations(range(1, k), (k + 1) // 2 - 1):
+        row = -torch.ones(k)
+        row[[0, *plus]] = 1.0
+        rows.append(row)
+    return torch.stack(rows)
+
+
+def gait_sync_loss(h_dst: torch.Tensor, h_src: torch.Tensor, min_rms: float = 0.005) -> torch.Tensor:
+    """Gait timing: 1 − the best |cosine| between the source's stepping signal and the target's, per window.
+
+    ``h_*`` [B, T, K]: contact-point heights in the root frame (m). A stepping signal is the mean height of one
+    half of the feet minus the other half (common motion cancels), centred over the window. The source's is
+    its strongest split (for a human: left vs right foot), the target may step in any split (trot, pace,
+    bound, tripod…), either sign. Windows are weighted by the source signal's RMS, so standing counts little;
+    the target RMS is floored at ``min_rms`` (m). Zero when some target split rises and falls exactly in time
+    with the source's steps (same frequency and phase, or anti-phase)."""
+    ps, pt = balanced_partitions(h_src.shape[-1]).to(h_src), balanced_partitions(h_dst.shape[-1]).to(h_dst)
+    a = (h_src - h_src.mean(-2, keepdim=True)).detach() @ ps.T / (h_src.shape[-1] / 2)       # [B, T, Ps]
+    rms_a = a.square().mean(-2).sqrt()                                                       # [B, Ps]
+    best = rms_a.argmax(-1, keepdim=True)
+    a, rms_a = a.gather(-1, best.unsqueeze(-2).expand(*a.shape[:-1], 1)), rms_a.gather(-1, best)   # [B, T, 1], [B, 1]
+    b = (h_dst - h_dst.mean(-2, keepdim=True)) @ pt.T / (h_dst.shape[-1] / 2)               # [B, T, Pt]
+    rms_b = b.square().mean(-2).clamp_min(min_rms ** 2).sqrt()
+    cos = (a * b).mean(-2) / (rms_a.clamp_min(1e-9) * rms_b)                                 # [B, Pt]
+    weight = rms_a[..., 0] / rms_a.sum().clamp_min(1e-9)
+    return (weight * (1.0 - cos.abs().amax(-1))).sum()
+
+
 # ---------------------------------------------------------------------------------------------- module
 class RetargetLoss(LossModule):
     """All generator losses of one training step, both directions (source→target and target→source).
@@ -277,7 +311,7 @@ class RetargetLoss(LossModule):
     def _physics(self, raw_src, local_src, raw_dst, local_dst) -> dict[str, torch.Tensor]:
         net, cfg = self.net, self.cfg
         terms = {k: torch.zeros(()) for k in ("loss_skating", "loss_grounding", "loss_scuffing", "loss_support", "loss_ee",
-                                           "loss_ee_direction")}
+                                           "loss_ee_direction", "loss_gait_sync")}
         if cfg.skating or cfg.grounding or cfg.scuffing or cfg.support:
             ci_s = self.net.fk["source"].names
             ci_t = self.net.fk["target"].names
@@ -305,6 +339,11 @@ class RetargetLoss(LossModule):
                 terms["loss_scuffing"] = cfg.scuffing * scuffing(feet, height, cfg.ground_margin, self.fps)
             if cfg.support:    # some foot down whenever the source has one down
                 terms["loss_support"] = cfg.support * support(height, src_gate)
+        if cfg.gait_sync:
+            names_s, names_t = net.fk["source"].names, net.fk["target"].names
+            h_src = local_src[..., [names_s.index(c) for c in net.contacts["source"]], 2].detach()
+            h_dst = local_dst[..., [names_t.index(c) for c in net.contacts["target"]], 2]
+            terms["loss_gait_sync"] = cfg.gait_sync * gait_sync_loss(h_dst, h_src)
         if (cfg.ee or cfg.ee_direction) and net.ees["target"]:
             names_s, names_t = net.fk["source"].names, net.fk["target"].names
             src = local_src[..., [names_s.index(e) for e in net.ees["source"]], :].detach()
