@@ -234,9 +234,10 @@ def main(argv=None) -> int:
               "Pearson per axis, all axes, RMS gain")
         for pair, r in ee["pairs"].items():
             print(f"  {pair:<28} " + "  ".join(f"{k} {r[k]:6.3f}" for k in ("x", "y", "z", "xyz", "gain")))
-        print("  per clip, z (up) correlation of each pair:")
+        print("  per clip, z (up) correlation of each pair (source RMS in robot sizes; ~0: the hand is still):")
         for clip, pairs in ee["per_clip"].items():
-            print(f"    {clip:<26} " + "  ".join(f"{pair} {r['z']:6.2f}" for pair, r in pairs.items()))
+            print(f"    {clip:<26} " + "  ".join(f"{pair} {r['z']:6.2f} ({r['source_rms']:.2f})"
+                                               for pair, r in pairs.items()))
     print(f"\njoint-limit violations: {pool['limit_violations']} joints in saved clips, "
           f"{pool['clamped']} joint-frames clamped at inference")
     print(f"inference: {frames} frames in {min(times):.2f} s = {frames / min(times):.0f} frames/s "

@@ -42,6 +42,8 @@ def test_ee_correlation_sign_and_heading_invariance(task):
     flipped = ee_correlation([src], [posed(task.target, "FL_thigh_joint", 0.4, phase=math.pi)], task)
     assert same[pair]["xyz"] > 0.5 and flipped[pair]["xyz"] < -0.5   # the paw moving against the hand
     assert same[pair]["gain"] > 0
+    other = next(k for k in same if k.startswith("right_hand"))
+    assert same[pair]["source_rms"] > 0.05 and same[other]["source_rms"] < 1e-9   # only the left hand moves
 
 
 def test_ee_correlation_still_target_and_bad_input(task):

@@ -6,8 +6,9 @@ expressed in its robot's heading frame (world position minus the root position, 
 x forward, y left, z up) and divided by that robot's ``nominal_base_height`` (a size unit, so a Go2 paw and
 a G1 hand are comparable). Per clip the mean is removed (only the motion counts, not where the limb sits);
 then, pooled over clips, the Pearson correlation of source vs target per axis (``x``, ``y``, ``z``), of all
-three axes together (``xyz``: the centred 3-D trajectories flattened) and the amplitude ratio
-``gain`` = RMS(target) / RMS(source) of the centred, size-normalised trajectories.
+three axes together (``xyz``: the centred 3-D trajectories flattened), the amplitude ratio
+``gain`` = RMS(target) / RMS(source) of the centred, size-normalised trajectories, and ``source_rms`` (a
+correlation with a source point that barely moves is noise).
 """
 
 from __future__ import annotations
@@ -63,5 +64,6 @@ def ee_correlation(sources: list[MotionClip], targets: list[MotionClip], task) -
         row["xyz"] = _pearson(src[:, k].reshape(-1), dst[:, k].reshape(-1))
         rms_src = float(np.sqrt((src[:, k] ** 2).sum(-1).mean()))
         row["gain"] = float(np.sqrt((dst[:, k] ** 2).sum(-1).mean())) / rms_src if rms_src > 1e-12 else math.nan
+        row["source_rms"] = rms_src          # how much the source point moves (robot sizes): ~0 = a still hand
         out[f"{a}→{b}"] = row
     return out
