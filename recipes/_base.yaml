@@ -11,6 +11,7 @@ correct:                         # paper Table 9 (xmorph.correct.config) plus th
     scuffing: 2.0
     support: 10.0
     grounding: 300.0
+    smooth_joint_acc: 0.15       # 3 × Table 9: keeps the joint-acc. bar when the retargeter steps at the human's pace
   contact: {contact_speed: 0.1, own_contact: true}
 causal: {}                       # paper Table 7 (xmorph.causal.config)
 profiles:

@@ -4,4 +4,5 @@ name: go2_locomanip
 extends: go2_locomotion.yaml
 task: go2_locomanip
 retarget:                        # ours, not in Table 6: the paw / gripper path must point the way the hand's does
-  loss: {ee_direction: 10.0}     # (docs/retargeter.md, "Loco-manipulation: end-effector correlation")
+  loss: {ee_direction: 10.0,     # (docs/retargeter.md, "Loco-manipulation: end-effector correlation")
+         gait_sync: 0.0}         # go2_locomotion's timing term: not measured with loco-manipulation

@@ -110,5 +110,7 @@ profiles:
       ppo: {hidden: [256, 128], iterations: 700, time_limit_s: 1320, threads: 1}
       prior: {iterations: 180}   # λ 1 → 0 over the first ~40 % (≈ 3 s/it when the CPU is shared), then λ = 0
       student: {hidden: [256, 128], iterations: 200, time_limit_s: 1200}
-retarget:                        # ours: the Go2's top speed at the 90th percentile of its library, not Table 6's 99th
-  loss: {dst_vmax_percentile: 90.0}   # (99 made a walking human a 1.5 m/s Go2; docs/retargeter.md "Speed mapping")
+retarget:                        # ours, not Table 6 (docs/retargeter.md "Speed mapping", "Gait timing"):
+  loss:
+    dst_vmax_percentile: 90.0    # the Go2's top speed at its library's 90th percentile (99 made a 1.5 m/s Go2)
+    gait_sync: 20.0              # the legs step when the human's feet do (stride-frequency ratio 0.47 → 1.02)
