@@ -340,6 +340,9 @@ class RetargetLoss(LossModule):
             if cfg.support:    # some foot down whenever the source has one down
                 terms["loss_support"] = cfg.support * support(height, src_gate)
         if cfg.gait_sync:
+            if min(len(net.contacts["source"]), len(net.contacts["target"])) < 2:
+                raise XMorphError("retarget loss.gait_sync needs at least 2 contact points on each robot (the task "
+                                  "spec's contacts: source / target) — set it to 0 for this task")
             names_s, names_t = net.fk["source"].names, net.fk["target"].names
             h_src = local_src[..., [names_s.index(c) for c in net.contacts["source"]], 2].detach()
             h_dst = local_dst[..., [names_t.index(c) for c in net.contacts["target"]], 2]
