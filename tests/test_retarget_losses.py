@@ -169,18 +169,24 @@ def test_retarget_loss_terms(loss_module):
     assert torch.allclose(d.detach(), again, atol=1e-5)
 
 
-def test_scuffing_and_support_terms_are_off_by_default_and_weighted_when_on(loss_module):
-    """Not in Table 6, so weight 0 by default (the terms read 0); switched on they are weighted and positive for
-    an untrained net's motion (its feet are neither still nor on the ground)."""
+def test_terms_of_ours_are_off_by_default_and_weighted_when_on(loss_module):
+    """Scuffing, support, EE direction, gait sync: not in Table 6, so weight 0 by default (the terms read 0);
+    switched on they are weighted and positive for an untrained net's motion, with gradients."""
     import dataclasses
 
     td = TensorDict({("source", "features"): torch.randn(3, 16, 33), ("target", "features"): torch.randn(2, 16, 16)},
                     batch_size=[])
     off = loss_module(td)
     assert off["loss_scuffing"] == 0 and off["loss_support"] == 0
-    on = RetargetLoss(loss_module.net, dataclasses.replace(loss_module.cfg, scuffing=2.0, support=10.0), 30.0)
+    assert off["loss_ee_direction"] == 0 and off["loss_gait_sync"] == 0
+    on = RetargetLoss(loss_module.net, dataclasses.replace(loss_module.cfg, scuffing=2.0, support=10.0,
+                                                           ee_direction=10.0, gait_sync=5.0), 30.0)
     out = on(td)
     assert out["loss_scuffing"] > 0 and out["loss_support"] > 0
+    assert out["loss_ee_direction"] > 0 and out["loss_gait_sync"] > 0
+    (out["loss_ee_direction"] + out["loss_gait_sync"]).backward()
+    assert any(p.grad is not None and p.grad.abs().sum() > 0 for p in L.generator_parameters(loss_module.net))
+    loss_module.net.zero_grad(set_to_none=True)
 
 
 def test_feet_reference_height(loss_module):
