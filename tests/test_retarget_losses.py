@@ -189,6 +189,17 @@ def test_terms_of_ours_are_off_by_default_and_weighted_when_on(loss_module):
     loss_module.net.zero_grad(set_to_none=True)
 
 
+def test_gait_sync_needs_two_contacts_per_robot(loss_module):
+    import dataclasses
+
+    from xmorph.errors import XMorphError
+
+    net = RetargetNet(load_task("go2_locomanip"), tiny_config("go2_locomanip").model)
+    net.contacts["target"] = net.contacts["target"][:1]
+    with pytest.raises(XMorphError, match="gait_sync needs at least 2 contact points"):
+        RetargetLoss(net, dataclasses.replace(loss_module.cfg, gait_sync=1.0), 30.0)
+
+
 def test_feet_reference_height(loss_module):
     """Standing in the default pose at the nominal height puts the Go2 foot-sphere centres at their radius."""
     assert torch.allclose(loss_module.clearance_target, torch.full((2,), 0.022), atol=0.01)

@@ -100,8 +100,7 @@ def train_corrector(clips: list[MotionClip], spec, cfg: CorrectConfig, out: str 
         start_epoch, best, history = state["epoch"], state["best_val"], state.get("history", [])
         torch.set_rng_state(state["rng"])
     meta = {"version": CHECKPOINT_VERSION, "robot": spec.name, "task": task, "feet": loss_fn.feet, "fps": fps,
-            "config": cfg.to_dict(),
-            "train_clips": train_names, "val_clips": val_names}
+            "config": cfg.to_dict(), "train_clips": train_names, "val_clips": val_names}
     t0 = time.perf_counter()
     for epoch in range(start_epoch, tc.epochs):
         model.train()

@@ -134,13 +134,16 @@ def support_weight(height: torch.Tensor, planted: torch.Tensor) -> torch.Tensor:
     return torch.maximum(planted, lowest)
 
 
+def ee_displacement(pos: torch.Tensor, ref_frames: int) -> torch.Tensor:
+    """EE positions [..., T, E, 3] minus their mean over the first ``ref_frames`` frames (at least one)."""
+    k = max(1, min(ref_frames, pos.shape[-3]))
+    return pos - pos[..., :k, :, :].mean(-3, keepdim=True)
+
+
 def ee_displacement_loss(pos_dst: torch.Tensor, pos_src: torch.Tensor, ref_frames: int = 5) -> torch.Tensor:
     """End-effector matching, mode ``disp``: positions [..., T, E, 3] (root frame, m) minus their mean over
     the first ``ref_frames`` frames must agree. Zero when the target EEs move like the source EEs."""
-    k = max(1, min(ref_frames, pos_dst.shape[-3]))
-    d_dst = pos_dst - pos_dst[..., :k, :, :].mean(-3, keepdim=True)
-    d_src = pos_src - pos_src[..., :k, :, :].mean(-3, keepdim=True)
-    return mse(d_dst, d_src.detach())
+    return mse(ee_displacement(pos_dst, ref_frames), ee_displacement(pos_src, ref_frames).detach())
 
 
 def ee_direction_loss(pos_dst: torch.Tensor, pos_src: torch.Tensor, ref_frames: int = 5,
@@ -153,9 +156,8 @@ def ee_direction_loss(pos_dst: torch.Tensor, pos_src: torch.Tensor, ref_frames: 
     against the hand costs the MSE little — here it costs 2, a paw moving with the hand 0. The target RMS is
     floored at ``min_rms`` (m) so a still paw gets a bounded gradient. Zero exactly when every moving source EE
     path is a positive multiple of its target's."""
-    k = max(1, min(ref_frames, pos_dst.shape[-3]))
-    d_dst = (pos_dst - pos_dst[..., :k, :, :].mean(-3, keepdim=True)).transpose(-3, -2).flatten(-2)   # [..., E, 3T]
-    d_src = (pos_src - pos_src[..., :k, :, :].mean(-3, keepdim=True)).transpose(-3, -2).flatten(-2).detach()
+    d_dst = ee_displacement(pos_dst, ref_frames).transpose(-3, -2).flatten(-2)                    # [..., E, 3T]
+    d_src = ee_displacement(pos_src, ref_frames).transpose(-3, -2).flatten(-2).detach()
     n = d_src.shape[-1] / 3
     rms_src = (d_src.square().sum(-1) / n).sqrt()
     rms_dst = (d_dst.square().sum(-1) / n).clamp_min(min_rms ** 2).sqrt()      # clamp first: no 0 · ∞ gradient
@@ -229,6 +231,12 @@ class RetargetLoss(LossModule):
                 pos = net.fk[side](q, torch.tensor([0.0, 0.0, robot.nominal_base_height]),
                                    torch.tensor([1.0, 0.0, 0.0, 0.0])).positions(net.contacts[side])
             self.register_buffer(f"clearance_{side}", pos[..., 2].clamp(min=0.0))
+        # columns of the FK output holding each side's contact points and end effectors
+        self._contact_idx = {s: [net.fk[s].names.index(c) for c in net.contacts[s]] for s in ("source", "target")}
+        self._ee_idx = {s: [net.fk[s].names.index(e) for e in net.ees[s]] for s in ("source", "target")}
+        if self.cfg.gait_sync and min(len(net.contacts["source"]), len(net.contacts["target"])) < 2:
+            raise XMorphError("retarget loss.gait_sync needs at least 2 contact points on each robot (the task "
+                              "spec's contacts: source / target) — set it to 0 for this task")
 
     @property
     def loss_keys(self) -> tuple[str, ...]:
@@ -312,14 +320,13 @@ class RetargetLoss(LossModule):
         net, cfg = self.net, self.cfg
         terms = {k: torch.zeros(()) for k in ("loss_skating", "loss_grounding", "loss_scuffing", "loss_support", "loss_ee",
                                            "loss_ee_direction", "loss_gait_sync")}
+        contacts_src = local_src[..., self._contact_idx["source"], :]            # root frame [B, T, K, 3]
+        contacts_dst = local_dst[..., self._contact_idx["target"], :]
         if cfg.skating or cfg.grounding or cfg.scuffing or cfg.support:
-            ci_s = self.net.fk["source"].names
-            ci_t = self.net.fk["target"].names
             with torch.no_grad():
-                src_local = local_src[..., [ci_s.index(c) for c in net.contacts["source"]], :]
-                src_feet = self.world_points("source", raw_src, src_local)
+                src_feet = self.world_points("source", raw_src, contacts_src)
                 src_gate = soft_contact(src_feet[..., 2] - self.clearance_source, cfg.ground_margin).amax(-1)
-            feet = self.world_points("target", raw_dst, local_dst[..., [ci_t.index(c) for c in net.contacts["target"]], :])
+            feet = self.world_points("target", raw_dst, contacts_dst)
             height = feet[..., 2] - self.clearance_target
             with torch.no_grad():
                 dst_contact = soft_contact(height, cfg.ground_margin)
@@ -340,17 +347,10 @@ class RetargetLoss(LossModule):
             if cfg.support:    # some foot down whenever the source has one down
                 terms["loss_support"] = cfg.support * support(height, src_gate)
         if cfg.gait_sync:
-            if min(len(net.contacts["source"]), len(net.contacts["target"])) < 2:
-                raise XMorphError("retarget loss.gait_sync needs at least 2 contact points on each robot (the task "
-                                  "spec's contacts: source / target) — set it to 0 for this task")
-            names_s, names_t = net.fk["source"].names, net.fk["target"].names
-            h_src = local_src[..., [names_s.index(c) for c in net.contacts["source"]], 2].detach()
-            h_dst = local_dst[..., [names_t.index(c) for c in net.contacts["target"]], 2]
-            terms["loss_gait_sync"] = cfg.gait_sync * gait_sync_loss(h_dst, h_src)
+            terms["loss_gait_sync"] = cfg.gait_sync * gait_sync_loss(contacts_dst[..., 2], contacts_src[..., 2].detach())
         if (cfg.ee or cfg.ee_direction) and net.ees["target"]:
-            names_s, names_t = net.fk["source"].names, net.fk["target"].names
-            src = local_src[..., [names_s.index(e) for e in net.ees["source"]], :].detach()
-            dst = local_dst[..., [names_t.index(e) for e in net.ees["target"]], :]
+            src = local_src[..., self._ee_idx["source"], :].detach()
+            dst = local_dst[..., self._ee_idx["target"], :]
             if cfg.ee:
                 terms["loss_ee"] = cfg.ee * ee_displacement_loss(dst, src, cfg.ee_ref_frames)
             if cfg.ee_direction:
