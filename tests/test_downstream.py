@@ -146,3 +146,71 @@ def test_reference_clips_start_at_the_scene_origin(tmp_path):
     assert torch.allclose(moved.root_pos[:, 2], clip.root_pos[:, 2])             # heights untouched
     step = lambda c: (c.root_pos[1:, :2] - c.root_pos[:-1, :2]).norm(dim=-1)  # noqa: E731  rigid: same speeds
     assert torch.allclose(step(moved), step(clip), atol=1e-6) and torch.equal(moved.joint_pos, clip.joint_pos)
+
+
+def test_hold_success_needs_the_goal_held_with_the_limb_on_it():
+    env = _env("yuna_door", 4)
+    env.task.hold_s = 3 * env.control_dt                   # three control steps
+    touch = env.placement.sensor_adr
+    env._t = {**env._t, "sensordata": env._t["sensordata"].clone()}        # a writable copy of the sensor output
+
+    def step(open_rad, contact):
+        env._qpos[:, env.placement.qadr] = open_rad
+        env._t["sensordata"][:, touch] = 1.0 if contact else 0.0
+        env._read_state(None)
+        return env.task_s.success.clone()
+
+    assert not step(0.5, True).any() and not step(0.5, True).any()
+    assert step(0.5, True).all()                           # the third step held: success
+    assert not step(0.5, False).any()                      # the limb let go: the count restarts
+    assert not step(0.05, True).any()                      # touching a door that swung shut is not holding it
+    assert not step(0.5, True).any() and not step(0.5, True).any() and step(0.5, True).all()
+    env._place(np.array([1]))                              # a reset restarts that world's count only
+    assert env.held.tolist() == [3, 0, 3, 3]
+
+
+def test_door_spring_and_config_errors():
+    task, _ = load_downstream("yuna_door", "smoke")
+    task.scene.door.stiffness = 2.5
+    cfg = load_track_config("yuna_door", "smoke")
+    env = TaskEnv(cfg, task, clips=reference_clips(task, load_robot(cfg.robot)), num_envs=2, seed=0)
+    j = env.model.joint("xm_object_joint").id
+    assert env.model.jnt_stiffness[j] == pytest.approx(2.5) and env.model.qpos_spring[env.placement.qadr] == 0.0
+    with pytest.raises(SpecError, match="downstream.hold_s"):
+        downstream_config({"limb": "FR_tip", "success": 0.2, "hold_s": -1})
+    with pytest.raises(SpecError, match="downstream.reference.correct"):
+        downstream_config({"limb": "FR_tip", "success": 0.2, "reference": {"correct": "runs/c"}})
+
+
+def test_reference_through_the_xmorph_chain(tmp_path):
+    """reference.retarget / .correct: a G1 behaviour synthesized on the source robot → retargeter → corrector."""
+    from retarget_helpers import clip_set, tiny_config
+    from xmorph.correct import CorrectConfig, train_corrector
+    from xmorph.downstream.train import reference_source
+    from xmorph.retarget.train import train
+    from xmorph.spec import load_task
+
+    spec_task = load_task("go2_locomanip")
+    train(spec_task, tiny_config("go2_locomanip"), clip_set(spec_task.source), clip_set(spec_task.target),
+          tmp_path / "rt", progress=False)
+    go2 = load_robot("go2")
+    train_corrector(clip_set(go2, count=2), go2, CorrectConfig.from_mapping(
+        {"model": {"hidden": 16, "num_blocks": 2}, "train": {"epochs": 1, "batch_size": 1}}), tmp_path / "corr")
+    task, _ = load_downstream("go2_push", "smoke")
+    task.reference.behaviour, task.reference.seconds = "reach", 2.0
+    task.reference.params = {"limb": "right_hand", "count": 1, "x": 0.2, "z": 0.1}
+    task.reference.retarget = str(tmp_path / "r?")          # a pattern (xmorph run's stage folders): one match
+    clips = reference_clips(task, go2)
+    assert len(clips) == 1 and clips[0].robot == "go2" and clips[0].meta["retargeted_from"] == "g1"
+    assert abs(clips[0].duration - 2.0) < 0.1 and "corrected" not in clips[0].meta
+    task.reference.correct = str(tmp_path / "corr")
+    fixed = reference_clips(task, go2)[0]
+    assert fixed.meta["corrected"] and fixed.num_frames == clips[0].num_frames
+    assert torch.allclose(fixed.root_pos[0, :2], torch.zeros(2, dtype=fixed.root_pos.dtype), atol=1e-6)
+    assert reference_source(task) == f"chain:{tmp_path / 'r?'}+{tmp_path / 'corr'} <- synth:reach"
+    task.reference.correct = str(tmp_path / "nothing*")
+    with pytest.raises(Exception, match="matches 0 paths"):
+        reference_clips(task, go2)
+    task.reference.correct = str(tmp_path / "corr")
+    with pytest.raises(Exception, match="task robot is yuna"):
+        reference_clips(task, load_robot("yuna"))

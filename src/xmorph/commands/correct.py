@@ -11,7 +11,7 @@ from pathlib import Path
 
 from rich.table import Table
 
-from xmorph.commands.output import console, emit
+from xmorph.commands.output import clip_paths, console, emit
 from xmorph.errors import XMorphError
 
 # Paper Table 1 (Go2, 33 clips): raw, corrected and the relative reduction, for the bar.
@@ -85,9 +85,9 @@ def cmd_correct(args) -> int:
     clips = load_clip_dir(args.inp, robot=spec.name)
     out = Path(args.out)
     rows = []
-    for clip in clips:
+    for clip, path in zip(clips, clip_paths(out, clips, [args.inp])):
         fixed = correct_clip((model, meta), clip, spec)
-        fixed.save(out / f"{clip.name or 'clip'}.npz")
+        fixed.save(path)
         row = {"clip": clip.name, "frames": clip.num_frames}
         if args.feasibility:
             row["feasibility"] = feasibility_report(fixed, spec)

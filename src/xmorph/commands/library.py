@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 from rich.table import Table
 
@@ -80,6 +81,7 @@ def cmd_motion_synth(args) -> int:
         raise XMorphError("give --out CLIP.npz")
     res = synthesize(spec, args.behaviour, seconds=args.seconds, params=_parse_params(args.param), seed=args.seed,
                      fps=args.fps)
+    res.clip.name = Path(args.out).stem      # named after its file, as `xmorph motion import` names clips
     res.clip.save(args.out)
     payload = {"out": str(args.out), "robot": spec.name, "behaviour": args.behaviour, "label": res.clip.meta["label"],
                "frames": res.clip.num_frames, "seconds": round(res.clip.duration, 3), "clamps": res.clamps,

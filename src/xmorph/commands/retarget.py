@@ -9,7 +9,7 @@ from pathlib import Path
 
 from rich.table import Table
 
-from xmorph.commands.output import emit
+from xmorph.commands.output import clip_paths, emit
 from xmorph.errors import XMorphError
 
 CLIP_SUFFIXES = (".npz", ".csv", ".pkl")
@@ -120,8 +120,7 @@ def cmd_retarget(args) -> int:
     seconds = time.perf_counter() - t0
     out = Path(args.out)
     rows = []
-    for i, clip in enumerate(results):
-        path = out / f"{clip.name or f'clip{i}'}.npz"
+    for clip, path in zip(results, clip_paths(out, results, args.inputs)):
         clip.save(path)
         rows.append({"clip": clip.name, "frames": clip.num_frames, "file": str(path), "clamped": clip.meta["clamped"]})
     frames = sum(r["frames"] for r in rows)

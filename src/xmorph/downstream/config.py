@@ -9,7 +9,10 @@ Layout (see ``docs/downstream.md`` and ``recipes/yuna_door.yaml``)::
         door: {width: 0.5, height: 0.45, ...}      # sizes of the object kind (DoorCfg / BoxCfg)
       limb: FR_tip                         # end-effector (spec name) that should touch the object
       success: 0.3                         # door angle (rad) / box push along +x (m) that counts as done
+      hold_s: 0.5                          # ... held that long with the limb on the object (0: reached once)
       reference: {behaviour: reach, seconds: 4.0, params: {limb: FR_tip, x: 0.3, z: 0.1}}   # or {clips: DIR}
+      # or the X-Morph chain: a G1 behaviour (or G1 clips) → retarget → correct, when the task starts:
+      # reference: {behaviour: reach, params: {limb: right_hand, x: 0.35, z: -0.15}, retarget: RUN, correct: RUN}
       priors:
         action: {schedule: linear, iterations: 40}          # APEX λ (track.prior) for --prior action
         shaping: {iterations: 40, rewards: {ee_pos_imitation: {weight: 2.0, sigma: 0.1}}}
@@ -45,6 +48,7 @@ class DoorCfg:
     mass: float = 1.0           # kg
     damping: float = 0.3        # N·m·s/rad at the hinge
     friction: float = 0.05      # N·m hinge friction loss (a door that does not drift open)
+    stiffness: float = 0.0      # N·m/rad hinge spring toward closed: > 0, a kicked door swings shut again
     handle_height: float = 0.08  # m above the floor: where the limb should push (a handle plate)
     handle_from_edge: float = 0.1  # m from the free edge
 
@@ -66,13 +70,17 @@ class SceneCfg:
 
 @dataclass
 class ReferenceCfg:
-    """The prior's robot reference: a synthesized behaviour (``xmorph.motion.synth``) or a folder of clips."""
+    """The prior's robot reference: a synthesized behaviour (``xmorph.motion.synth``) or a folder of clips —
+    robot clips as they are, or, with ``retarget`` set, *source* (G1) clips sent through the X-Morph chain
+    (retarget → correct) when the task starts; the behaviour is then synthesized on the source robot."""
 
     behaviour: str = "reach"
     seconds: float = 4.0
     params: dict[str, Any] = field(default_factory=dict)
     seed: int = 0
-    clips: str = ""             # a folder of .npz robot clips (e.g. the pipeline's corrected output): used instead
+    clips: str = ""             # a folder of .npz clips (e.g. the pipeline's corrected output): used instead
+    retarget: str = ""          # a retargeter run (``xmorph train retarget`` / ``xmorph run``): the chain's first stage
+    correct: str = ""           # a corrector run for its output (optional; needs ``retarget``)
 
 
 @dataclass
@@ -114,6 +122,7 @@ class DownstreamCfg:
     priors: PriorsCfg
     train: TrainCfg
     eval: EvalCfg
+    hold_s: float = 0.0         # s the goal must be held with the limb on the object (0: reached once, touched once)
     file: str = ""
 
     @classmethod
@@ -122,7 +131,7 @@ class DownstreamCfg:
         return downstream_config(mapping, file)
 
 
-TOP_KEYS = ("scene", "limb", "success", "reference", "priors", "train", "eval")
+TOP_KEYS = ("scene", "limb", "success", "hold_s", "reference", "priors", "train", "eval")
 
 
 def downstream_config(data: dict, file: str = "<recipe>") -> DownstreamCfg:
@@ -151,9 +160,15 @@ def downstream_config(data: dict, file: str = "<recipe>") -> DownstreamCfg:
     cfg = DownstreamCfg(scene=scene, limb=str(data["limb"]), success=float(data["success"]),
                         reference=apply_mapping(ReferenceCfg(), data.get("reference"), file, "downstream.reference"),
                         priors=priors, train=apply_mapping(TrainCfg(), data.get("train"), file, "downstream.train"),
-                        eval=apply_mapping(EvalCfg(), data.get("eval"), file, "downstream.eval"), file=file)
+                        eval=apply_mapping(EvalCfg(), data.get("eval"), file, "downstream.eval"),
+                        hold_s=float(data.get("hold_s", 0.0)), file=file)
     if cfg.success <= 0:
         raise SpecError(file, "downstream.success", f"must be > 0, got {cfg.success}", "e.g. 0.3 (rad) for a door")
+    if cfg.hold_s < 0:
+        raise SpecError(file, "downstream.hold_s", f"must be ≥ 0, got {cfg.hold_s}", "e.g. 0.5 (s); 0: reached once")
+    if cfg.reference.correct and not cfg.reference.retarget:
+        raise SpecError(file, "downstream.reference.correct", "a corrector needs the retargeter it corrects",
+                        "set downstream.reference.retarget: RUN too")
     return cfg
 
 

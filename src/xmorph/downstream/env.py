@@ -38,6 +38,7 @@ class TaskState:
     limb_w: torch.Tensor        # [N, 3] the task limb's point
     contact: torch.Tensor       # [N] bool: the task limb's body touches the object
     success: torch.Tensor       # [N] bool: progress ≥ the recipe's ``success`` and the limb has touched the object
+                                # (with ``hold_s`` > 0: both held together, limb on the object, for ``hold_s``)
 
 
 class FirstFrameSampler:
@@ -84,6 +85,7 @@ class TaskEnv(TrackingEnv):
         n = int(num_envs or cfg.env.num_envs)
         self.ep_contact = torch.zeros(n, dtype=torch.bool)     # the limb touched the object in this episode
         self.ep_success = torch.zeros(n, dtype=torch.bool)     # ... and the goal was reached
+        self.held = torch.zeros(n, dtype=torch.long)           # control steps the goal has been held (``hold_s``)
         super().__init__(cfg, clips=clips, num_envs=num_envs, seed=seed, device=device)
         labels = [t.label for t in cfg.rewards]
         missing = [s for s in shaping if s not in labels]
@@ -107,6 +109,7 @@ class TaskEnv(TrackingEnv):
         self.placement.place(ids, self._qpos, mocap, self.np_rng)       # batch.reset zeroed the object's qvel
         self.ep_success[torch.as_tensor(ids)] = False
         self.ep_contact[torch.as_tensor(ids)] = False
+        self.held[torch.as_tensor(ids)] = 0
 
     # ------------------------------------------------------------------ state and terms
     def _read_state(self, reset) -> None:
@@ -119,8 +122,15 @@ class TaskEnv(TrackingEnv):
         target = t["site_xpos"][:, p.target_site].float()
         contact = t["sensordata"][:, p.sensor_adr] > 0
         self.ep_contact |= contact
+        reached = progress >= self.task.success
+        if self.task.hold_s > 0:      # after a step every world's count moves on; a reset zeroed its worlds' counts
+            if reset is None:
+                self.held = torch.where(reached & contact, self.held + 1, 0)
+            success = self.held * self.control_dt >= self.task.hold_s - 1e-9
+        else:
+            success = reached & self.ep_contact
         self.task_s = TaskState(progress=progress, target_w=target, limb_w=self.s.points_w[:, self.limb_point],
-                                contact=contact, success=(progress >= self.task.success) & self.ep_contact)
+                                contact=contact, success=success)
         self.ep_success |= self.task_s.success
 
     def shaping_scale(self) -> float:

@@ -2,7 +2,8 @@
 
 * ``door``: a mocap frame ``xm_object_frame`` (its pose is per-world *state*, so it is placed at every reset
   without recompiling) carrying a leaf ``xm_object`` on a vertical hinge ``xm_object_joint`` at its left
-  edge (+y). Closed (angle 0, a stop) the leaf faces the robot; pushed along +x it opens (angle > 0).
+  edge (+y). Closed (angle 0, a stop) the leaf faces the robot; pushed along +x it opens (angle > 0); with
+  ``stiffness`` > 0 a spring closes it again.
   A handle plate on its front face near the free edge holds the site ``xm_object_target``.
 * ``box``: a free body ``xm_object`` on the floor (placed through its free joint's qpos); the site
   ``xm_object_target`` is the centre of its rear (−x) face.
@@ -33,7 +34,7 @@ def add_objects(root, scene: SceneCfg, limb_body: str) -> None:
                   pos=[0.02, 0.03, (d.bottom + d.height) / 2], rgba=[0.4, 0.4, 0.45, 1], contype=0, conaffinity=0)
         leaf = frame.add("body", name=OBJECT)
         leaf.add("joint", name=JOINT, type="hinge", axis=[0, 0, 1], range=[0.0, 1.6], limited=True,
-                 damping=d.damping, frictionloss=d.friction, armature=0.01)
+                 damping=d.damping, frictionloss=d.friction, stiffness=d.stiffness, springref=0.0, armature=0.01)
         leaf.add("geom", name="xm_door_leaf", type="box", size=[d.thickness / 2, d.width / 2, d.height / 2],
                  pos=[d.thickness / 2, -d.width / 2, d.bottom + d.height / 2], mass=d.mass, rgba=list(OBJECT_RGBA))
         hy = -d.width + d.handle_from_edge

@@ -21,6 +21,7 @@ Runs: ``<out>/<prior>/seed<k>/{checkpoint.pt, history.jsonl, eval.json}``. ``his
 from __future__ import annotations
 
 import copy
+import glob
 import json
 import math
 from functools import partial
@@ -32,28 +33,62 @@ from xmorph.downstream import PRIORS
 from xmorph.downstream.config import DownstreamCfg, load_downstream
 from xmorph.downstream.env import TaskEnv
 from xmorph.errors import XMorphError
+from xmorph.motion.clip import MotionClip
+from xmorph.motion.synth import synthesize
 
 TASK_TERMS = ("task_progress", "limb_reach", "limb_contact", "task_success")
 
 
 def reference_clips(task: DownstreamCfg, spec) -> list:
-    """The prior's robot reference: ``reference.clips`` (a folder of .npz, e.g. the pipeline's corrected
-    output; the first clip drives the episodes) or a synthesized ``reference.behaviour`` — the fallback that
-    skips the G1 → retarget → correct chain, labelled ``source: synth`` in every run record."""
-    from xmorph.motion.clip import MotionClip
-    from xmorph.motion.synth import synthesize
+    """The prior's robot reference clips (the first drives the episodes), each moved to start at the origin:
+
+    * ``reference.retarget`` set: the X-Morph chain — source-robot (G1) clips from ``reference.clips`` or a
+      ``reference.behaviour`` synthesized on the source robot → the retargeter → the corrector (if
+      ``reference.correct``), run now;
+    * else ``reference.clips``: a folder of robot clips (e.g. the pipeline's corrected output), as they are;
+    * else a ``reference.behaviour`` synthesized on the robot itself — the fallback that skips the chain,
+      labelled ``synth:`` in every run record (:func:`reference_source`)."""
+    ref = task.reference
+    if ref.retarget:
+        clips = _chain(task, spec)
+    elif ref.clips:
+        clips = _clip_dir(task, ref.clips)
+    else:
+        clips = [synthesize(spec, ref.behaviour, seconds=ref.seconds, params=ref.params, seed=ref.seed).clip]
+    for c in clips:
+        c.check_robot(spec)
+    return [start_at_origin(c) for c in clips]
+
+
+def _clip_dir(task: DownstreamCfg, folder: str) -> list:
+    files = sorted(Path(folder).glob("*.npz"))
+    if not files:
+        raise XMorphError(f"{task.file}: downstream.reference.clips {folder}: no .npz clips there — give the folder "
+                          "of corrected references (xmorph run RECIPE --stages ... writes them)")
+    return [MotionClip.load(f) for f in files]
+
+
+def _chain(task: DownstreamCfg, spec) -> list:
+    """``reference``'s source clips through the retargeter (and corrector) runs it names, for ``spec``."""
+    from xmorph.correct.train import correct_clip, load_corrector
+    from xmorph.retarget.infer import load_checkpoint, retarget_clips
 
     ref = task.reference
+    net, meta = load_checkpoint(_run_dir(task, "retarget"), "cpu")
+    source, target = net.robot("source"), net.robot("target")
+    if target.name != spec.name:
+        raise XMorphError(f"{task.file}: downstream.reference.retarget {ref.retarget} retargets {source.name} → "
+                          f"{target.name}, but the task robot is {spec.name} — give a {spec.name} retargeter")
     if ref.clips:
-        files = sorted(Path(ref.clips).glob("*.npz"))
-        if not files:
-            raise XMorphError(f"{task.file}: downstream.reference.clips {ref.clips}: no .npz clips there — give the "
-                              "folder of corrected references (xmorph run RECIPE --stages ... writes them)")
-        clips = [MotionClip.load(f) for f in files]
-        for c in clips:
-            c.check_robot(spec)
-        return [start_at_origin(c) for c in clips]
-    return [synthesize(spec, ref.behaviour, seconds=ref.seconds, params=ref.params, seed=ref.seed).clip]
+        clips = _clip_dir(task, ref.clips)
+    else:
+        clips = [synthesize(source, ref.behaviour, seconds=ref.seconds, params=ref.params, seed=ref.seed,
+                            fps=meta["fps"]).clip]
+    clips = retarget_clips(net, clips, src="source", dst="target", fps=meta["fps"])
+    if ref.correct:
+        corrector = load_corrector(_run_dir(task, "correct"))
+        clips = [correct_clip(corrector, c, spec) for c in clips]
+    return clips
 
 
 def start_at_origin(clip):
@@ -71,8 +106,26 @@ def start_at_origin(clip):
     return moved
 
 
+def _run_dir(task: DownstreamCfg, key: str) -> Path:
+    """``downstream.reference.<key>``: a run directory or checkpoint; a glob pattern (``xmorph run``'s stage
+    folders carry a hash, e.g. ``runs/yuna_locomanip-quick/retarget_train-*``) must match exactly one."""
+    pattern = getattr(task.reference, key)
+    if not any(ch in pattern for ch in "*?["):
+        return Path(pattern)
+    found = sorted(glob.glob(pattern))
+    if len(found) != 1:
+        raise XMorphError(f"{task.file}: downstream.reference.{key} {pattern!r} matches {len(found)} paths "
+                          f"({', '.join(map(str, found[:4])) or 'none'}) — it must match exactly one run")
+    return Path(found[0])
+
+
 def reference_source(task: DownstreamCfg) -> str:
-    return f"clips:{task.reference.clips}" if task.reference.clips else f"synth:{task.reference.behaviour}"
+    """``synth:BEHAVIOUR`` / ``clips:DIR``, prefixed ``chain:RETARGET[+CORRECT] <- `` for the X-Morph chain."""
+    ref = task.reference
+    base = f"clips:{ref.clips}" if ref.clips else f"synth:{ref.behaviour}"
+    if not ref.retarget:
+        return base
+    return f"chain:{ref.retarget}" + (f"+{ref.correct}" if ref.correct else "") + f" <- {base}"
 
 
 def variant_config(recipe, profile, prior: str, seed: int, iterations: int | None = None):
