@@ -256,3 +256,17 @@ def test_commands_train_correct_eval(go2, tmp_path, capsys):
                str(tmp_path / "fixed"), "--json") == 0
     result = json.loads(capsys.readouterr().out)
     assert result["clips"] == 2 and set(result["metrics"]) == set(cmd.TABLE1_NAMES)
+
+
+def test_clip_outputs_of_one_name_are_refused_before_writing(go2, tmp_path):
+    from xmorph.commands.output import clip_paths
+    from xmorph.errors import XMorphError
+    from xmorph.motion.synth import synthesize
+
+    a = synthesize(go2, "trot", seconds=1.0, clip_name="same").clip
+    b = synthesize(go2, "walk", seconds=1.0, clip_name="same").clip
+    with pytest.raises(XMorphError, match="both named 'same'"):
+        clip_paths(tmp_path / "out", [a, b], ["in/"])
+    assert not (tmp_path / "out").exists()
+    b.name = "other"
+    assert [p.name for p in clip_paths(tmp_path / "out", [a, b], ["in/"])] == ["same.npz", "other.npz"]
