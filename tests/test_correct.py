@@ -263,8 +263,8 @@ def test_clip_outputs_of_one_name_are_refused_before_writing(go2, tmp_path):
     from xmorph.errors import XMorphError
     from xmorph.motion.synth import synthesize
 
-    a = synthesize(go2, "trot", seconds=1.0, clip_name="same").clip
-    b = synthesize(go2, "walk", seconds=1.0, clip_name="same").clip
+    a = synthesize(go2, "trot", seconds=2.0, clip_name="same").clip
+    b = synthesize(go2, "walk", seconds=2.0, clip_name="same").clip
     with pytest.raises(XMorphError, match="both named 'same'"):
         clip_paths(tmp_path / "out", [a, b], ["in/"])
     assert not (tmp_path / "out").exists()
