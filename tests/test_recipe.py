@@ -91,3 +91,14 @@ def test_profile_extends_merges_the_chain_and_names_presets(tmp_path, dummy_stag
     assert demo.preset({"quick": {}, "full": {}}) == "quick" and demo.preset({"full": {}}) is None
     with pytest.raises(SpecError, match="cycle"):
         load_recipe(path, "loop")
+
+
+def test_every_shipped_recipe_passes_spec_check(capsys):
+    from pathlib import Path
+
+    from xmorph.cli import main
+
+    recipes = Path(__file__).resolve().parents[1] / "recipes"
+    assert main(["spec", "check", str(recipes)]) == 0
+    out = capsys.readouterr().out
+    assert all(f"{p.name}" in out for p in recipes.glob("*.yaml"))
