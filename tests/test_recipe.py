@@ -1,5 +1,6 @@
 """Recipes: extends + deep merge, profiles, and errors that name the file and key."""
 
+import json
 from dataclasses import dataclass
 
 import pytest
@@ -99,6 +100,6 @@ def test_every_shipped_recipe_passes_spec_check(capsys):
     from xmorph.cli import main
 
     recipes = Path(__file__).resolve().parents[1] / "recipes"
-    assert main(["spec", "check", str(recipes)]) == 0
-    out = capsys.readouterr().out
-    assert all(f"{p.name}" in out for p in recipes.glob("*.yaml"))
+    assert main(["spec", "check", str(recipes), "--json"]) == 0
+    checked = {Path(f["file"]).name for f in json.loads(capsys.readouterr().out)["files"] if f["ok"]}
+    assert checked == {p.name for p in recipes.glob("*.yaml")} - {"_base.yaml"}      # _base: only extended
