@@ -179,6 +179,13 @@ def balanced_partitions(k: int) -> torch.Tensor:
     return torch.stack(rows)
 
 
+def _stepping_signals(h: torch.Tensor) -> torch.Tensor:
+    """Heights [B, T, K] → one stepping signal per balanced split [B, T, P]: the mean height of one half of the
+    feet minus the other half's, centred over the window."""
+    k = h.shape[-1]
+    return (h - h.mean(-2, keepdim=True)) @ balanced_partitions(k).to(h).T / (k / 2)
+
+
 def gait_sync_loss(h_dst: torch.Tensor, h_src: torch.Tensor, min_rms: float = 0.005) -> torch.Tensor:
     """Gait timing: 1 − the best |cosine| between the source's stepping signal and the target's, per window.
 
@@ -188,12 +195,11 @@ def gait_sync_loss(h_dst: torch.Tensor, h_src: torch.Tensor, min_rms: float = 0.
     bound, tripod…), either sign. Windows are weighted by the source signal's RMS, so standing counts little;
     the target RMS is floored at ``min_rms`` (m). Zero when some target split rises and falls exactly in time
     with the source's steps (same frequency and phase, or anti-phase)."""
-    ps, pt = balanced_partitions(h_src.shape[-1]).to(h_src), balanced_partitions(h_dst.shape[-1]).to(h_dst)
-    a = (h_src - h_src.mean(-2, keepdim=True)).detach() @ ps.T / (h_src.shape[-1] / 2)       # [B, T, Ps]
+    a = _stepping_signals(h_src.detach())                                                    # [B, T, Ps]
     rms_a = a.square().mean(-2).sqrt()                                                       # [B, Ps]
     best = rms_a.argmax(-1, keepdim=True)
     a, rms_a = a.gather(-1, best.unsqueeze(-2).expand(*a.shape[:-1], 1)), rms_a.gather(-1, best)   # [B, T, 1], [B, 1]
-    b = (h_dst - h_dst.mean(-2, keepdim=True)) @ pt.T / (h_dst.shape[-1] / 2)               # [B, T, Pt]
+    b = _stepping_signals(h_dst)                                                             # [B, T, Pt]
     rms_b = b.square().mean(-2).clamp_min(min_rms ** 2).sqrt()
     cos = (a * b).mean(-2) / (rms_a.clamp_min(1e-9) * rms_b)                                 # [B, Pt]
     weight = rms_a[..., 0] / rms_a.sum().clamp_min(1e-9)
