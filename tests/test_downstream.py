@@ -178,6 +178,8 @@ def test_door_spring_and_config_errors():
     assert env.model.jnt_stiffness[j] == pytest.approx(2.5) and env.model.qpos_spring[env.placement.qadr] == 0.0
     with pytest.raises(SpecError, match="downstream.hold_s"):
         downstream_config({"limb": "FR_tip", "success": 0.2, "hold_s": -1})
+    with pytest.raises(SpecError, match="downstream.hold_s: expected float"):
+        downstream_config({"limb": "FR_tip", "success": 0.2, "hold_s": "half"})
     with pytest.raises(SpecError, match="downstream.reference.correct"):
         downstream_config({"limb": "FR_tip", "success": 0.2, "reference": {"correct": "runs/c"}})
 
@@ -210,6 +212,9 @@ def test_reference_through_the_xmorph_chain(tmp_path):
     assert reference_source(task) == f"chain:{tmp_path / 'r?'}+{tmp_path / 'corr'} <- synth:reach"
     task.reference.correct = str(tmp_path / "nothing*")
     with pytest.raises(Exception, match="matches 0 paths"):
+        reference_clips(task, go2)
+    task.reference.correct = str(tmp_path / "no_such_run")
+    with pytest.raises(Exception, match="downstream.reference.correct .*no such run"):
         reference_clips(task, go2)
     task.reference.correct = str(tmp_path / "corr")
     with pytest.raises(Exception, match="task robot is yuna"):

@@ -32,7 +32,7 @@ from typing import Any
 from xmorph.downstream import PRIORS
 from xmorph.downstream import terms as _terms  # noqa: F401  (the task terms the track: section lists)
 from xmorph.errors import SpecError, closest
-from xmorph.spec.config import apply_mapping
+from xmorph.spec.config import apply_mapping, checked_value
 
 OBJECTS = ("door", "box")
 
@@ -157,11 +157,12 @@ def downstream_config(data: dict, file: str = "<recipe>") -> DownstreamCfg:
         action=dict(raw_priors.get("action") or PriorsCfg().action),
         shaping=apply_mapping(ShapingCfg(), raw_priors.get("shaping"), file, "downstream.priors.shaping"),
         warmstart=apply_mapping(WarmstartCfg(), raw_priors.get("warmstart"), file, "downstream.priors.warmstart"))
-    cfg = DownstreamCfg(scene=scene, limb=str(data["limb"]), success=float(data["success"]),
+    cfg = DownstreamCfg(scene=scene, limb=str(data["limb"]),
+                        success=checked_value(data["success"], 0.0, file, "downstream.success"),
                         reference=apply_mapping(ReferenceCfg(), data.get("reference"), file, "downstream.reference"),
                         priors=priors, train=apply_mapping(TrainCfg(), data.get("train"), file, "downstream.train"),
                         eval=apply_mapping(EvalCfg(), data.get("eval"), file, "downstream.eval"),
-                        hold_s=float(data.get("hold_s", 0.0)), file=file)
+                        hold_s=checked_value(data.get("hold_s", 0.0), 0.0, file, "downstream.hold_s"), file=file)
     if cfg.success <= 0:
         raise SpecError(file, "downstream.success", f"must be > 0, got {cfg.success}", "e.g. 0.3 (rad) for a door")
     if cfg.hold_s < 0:

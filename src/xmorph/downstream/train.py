@@ -111,6 +111,9 @@ def _run_dir(task: DownstreamCfg, key: str) -> Path:
     folders carry a hash, e.g. ``runs/yuna_locomanip-quick/retarget_train-*``) must match exactly one."""
     pattern = getattr(task.reference, key)
     if not any(ch in pattern for ch in "*?["):
+        if not Path(pattern).exists():
+            raise XMorphError(f"{task.file}: downstream.reference.{key} {pattern!r}: no such run — train it first "
+                              "(`xmorph train retarget|correct` or `xmorph run RECIPE --stages …`) or fix the path")
         return Path(pattern)
     found = sorted(glob.glob(pattern))
     if len(found) != 1:

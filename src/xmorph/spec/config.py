@@ -38,11 +38,11 @@ def apply_mapping(obj: T, values: Any, file: str, prefix: str) -> T:
         if dataclasses.is_dataclass(default):
             changes[key] = apply_mapping(default, value, file, where)
         else:
-            changes[key] = _checked(value, default, file, where)
+            changes[key] = checked_value(value, default, file, where)
     return dataclasses.replace(obj, **changes)
 
 
-def _checked(value: Any, default: Any, file: str, where: str) -> Any:
+def checked_value(value: Any, default: Any, file: str, where: str) -> Any:
     """``value`` converted to the type of ``default`` where that is lossless (int → float, list → tuple)."""
     if default is None:
         return value
