@@ -33,7 +33,8 @@ def test_bench_env_small():
     from xmorph.track.bench import bench_env
 
     r = bench_env("recipes/go2_locomotion.yaml", num_envs=8, steps=3, repeats=1, threads=1, profile_terms=False)
-    assert r["env_steps_per_s"] > 0 and r["raw_steps_per_s"] > 0 and 0 < r["ratio"]
+    assert r["env_steps_per_s"] > 0 and r["raw_steps_per_s"] > 0 and 0 < r["ratio"] and 0 < r["ratio_same_targets"]
+    assert r["prior"] == 0.0       # the env's targets are q0 + s·a, what the raw random loop writes
 
 
 def test_cli_wiring():

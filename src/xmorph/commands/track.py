@@ -17,9 +17,9 @@ def cmd_bench_env(args) -> int:
 
     recipe = args.recipe or f"{args.robot}_locomotion"
     result = bench_env(recipe, robot=args.robot, num_envs=args.envs, steps=args.steps, repeats=args.repeats,
-                       threads=args.threads)
+                       threads=args.threads, prior=args.prior)
     table = Table(title=f"tracking env vs raw mujoco.batch, {result['robot']}, N={result['num_envs']}, "
-                        f"decimation {result['decimation']}, {result['threads']} threads")
+                        f"decimation {result['decimation']}, {result['threads']} threads, prior λ={result['prior']:g}")
     for col in ("measure", "value"):
         table.add_column(col, justify="right")
     table.add_row("env steps/s (random actions)", f"{result['env_steps_per_s']:,.0f}")
@@ -177,5 +177,7 @@ def add_bench_env(bench_subparsers) -> None:
     p.add_argument("--steps", type=int, default=100)
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--threads", type=int, default=0, help="mujoco.batch threads (0: all CPUs)")
+    p.add_argument("--prior", type=float, default=0.0,
+                   help="APEX prior λ held during the env run (0: targets q0 + s·a, as the raw random loop; 1: as training starts)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench_env)

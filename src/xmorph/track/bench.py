@@ -5,7 +5,10 @@ The raw figure steps the same compiled model (same N, threads and decimation) wi
 pose (``ratio``). A second raw figure writes the same kind of random targets the env gets (q0 + s·U(−1, 1))
 before each step (``ratio_same_targets``): random targets make MuJoCo itself slower (more contact changes and
 solver iterations), so ``ratio`` mixes the env's overhead with a heavier physics workload, while
-``ratio_same_targets`` isolates the overhead. Runs alternate (raw, raw random, env, …) and the best of each is
+``ratio_same_targets`` isolates the overhead. The env runs with the APEX prior at a fixed ``prior`` (λ,
+default 0): at λ = 0 its servo targets are exactly q0 + s·a, the raw random loop's; at λ = 1 (where training
+starts) the servos are twice as stiff and pulled towards the reference, a different physics workload
+(≈ 10 % more physics time measured on Go2). Runs alternate (raw, raw random, env, …) and the best of each is
 kept, so a shared, noisy machine affects all alike.
 
 The breakdown times the parts *inside* real ``step_and_maybe_reset`` calls (exclusive times: a reference
@@ -27,7 +30,7 @@ PARTS = {"physics": None, "state_read": "_read_state", "references": "_gather_ro
 
 
 def bench_env(recipe: str, robot: str | None = None, num_envs: int = 256, steps: int = 100, repeats: int = 3,
-              threads: int = 0, profile_terms: bool = True) -> dict:
+              threads: int = 0, profile_terms: bool = True, prior: float = 0.0) -> dict:
     from xmorph.track.config import load_track_config
     from xmorph.track.env import TrackingEnv
 
@@ -36,6 +39,7 @@ def bench_env(recipe: str, robot: str | None = None, num_envs: int = 256, steps:
         overrides["robot"] = robot
     cfg = load_track_config(recipe, overrides=overrides)
     env = TrackingEnv(cfg, seed=0)
+    env.prior_override = float(prior)
     n, dec = env.N, env.decimation
     stage = mujoco.mjtStage.mjSTAGE_POS.value
     raw_times, rand_times, env_times = [], [], []
@@ -68,7 +72,7 @@ def bench_env(recipe: str, robot: str | None = None, num_envs: int = 256, steps:
     raw_rand = n * steps / min(rand_times)
     env_rate = n * steps / min(env_times)
     result = {"robot": env.spec.name, "num_envs": n, "decimation": dec, "threads": env.batch.nthread,
-              "steps": steps, "env_steps_per_s": env_rate, "raw_steps_per_s": raw, "ratio": env_rate / raw,
+              "steps": steps, "prior": float(prior), "env_steps_per_s": env_rate, "raw_steps_per_s": raw, "ratio": env_rate / raw,
               "raw_random_targets_steps_per_s": raw_rand, "ratio_same_targets": env_rate / raw_rand,
               "physics_steps_per_s_raw": raw * dec, "torch_threads": torch.get_num_threads(),
               "env_torch_threads": cfg.env.torch_threads, "steps_with_resets": resets / (repeats * steps)}
