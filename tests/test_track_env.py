@@ -156,6 +156,10 @@ def test_reward_terms_on_hand_made_states():
     assert T.REWARDS["joint_limits"](e, soft=0.9)[1] == pytest.approx(0.35, abs=1e-6)
     e.s.gravity_b[0] = torch.tensor([0.0, math.sin(1.0), -math.cos(1.0)])
     assert T.TERMINATIONS["orientation"](e, threshold=0.8).tolist() == [True, False]
+    e.s.points_w[0, 0, 2] = 0.05                                      # world 0's foot 0 stays 5 cm under its reference
+    e.refs["points_w"][0, 0, 2] = 0.10
+    e.s.points_w[1, :, 0] = 0.3                                        # world 1: feet off in x only, heights right
+    assert T.REWARDS["foot_height_imitation"](e, sigma=0.1).tolist() == pytest.approx([math.exp(-0.25), 1.0], rel=1e-5)
 
 
 def test_adaptive_sampler_follows_failures():
