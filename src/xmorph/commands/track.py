@@ -178,6 +178,7 @@ def add_bench_env(bench_subparsers) -> None:
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--threads", type=int, default=0, help="mujoco.batch threads (0: all CPUs)")
     p.add_argument("--prior", type=float, default=0.0,
-                   help="APEX prior λ held during the env run (0: targets q0 + s·a, as the raw random loop; 1: as training starts)")
+                   help="APEX prior λ held during the env run (0: targets q0 + s·a, as the raw random loop; "
+                        "1: as training starts)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench_env)
