@@ -4,6 +4,7 @@ import json
 
 import pytest
 
+from xmorph.errors import XMorphError
 from xmorph.track.config import load_track_config
 
 REFS = {"source": "synthetic", "clips_per_kind": 1, "held_out": 0.0}
@@ -35,6 +36,8 @@ def test_bench_env_small():
     r = bench_env("recipes/go2_locomotion.yaml", num_envs=8, steps=3, repeats=1, threads=1, profile_terms=False)
     assert r["env_steps_per_s"] > 0 and r["raw_steps_per_s"] > 0 and 0 < r["ratio"] and 0 < r["ratio_same_targets"]
     assert r["prior"] == 0.0       # the env's targets are q0 + s·a, what the raw random loop writes
+    with pytest.raises(XMorphError, match="--prior -1.0"):
+        bench_env("recipes/go2_locomotion.yaml", num_envs=8, steps=3, repeats=1, threads=1, prior=-1.0)
 
 
 def test_cli_wiring():

@@ -31,9 +31,13 @@ PARTS = {"physics": None, "state_read": "_read_state", "references": "_gather_ro
 
 def bench_env(recipe: str, robot: str | None = None, num_envs: int = 256, steps: int = 100, repeats: int = 3,
               threads: int = 0, profile_terms: bool = True, prior: float = 0.0) -> dict:
+    from xmorph.errors import XMorphError
     from xmorph.track.config import load_track_config
     from xmorph.track.env import TrackingEnv
 
+    if not 0.0 <= prior <= 1.0:
+        raise XMorphError(f"bench env --prior {prior}: the APEX prior λ runs from 1 (training starts) to 0 — "
+                          "pass a value in [0, 1]")
     overrides = {"env": {"num_envs": num_envs, "threads": threads}}
     if robot:
         overrides["robot"] = robot

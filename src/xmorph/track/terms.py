@@ -199,8 +199,8 @@ def world_foot_pos_imitation(env, sigma: float = 0.3) -> torch.Tensor:
 @reward
 def foot_height_imitation(env, sigma: float = 0.14) -> torch.Tensor:
     """exp(−Σ_feet (z_foot − z_ref)² / σ²), world foot heights (m): the authors' DecAP tracker's
-    ``imitate_foot_height`` (exp(−50 Σ dz²) on Go2 ≈ σ 0.14). Table 13 has no such term; without one the
-    trackers keep their feet on the floor while the reference swings them (see docs/tracking.md)."""
+    ``imitate_foot_height`` (exp(−50 Σ dz²) on Go2 ≈ σ 0.14). Table 13 has no such term and no recipe uses it:
+    at weight 1 it did not stop the Go2 teachers keeping their feet on the floor (docs/tracking.md)."""
     k = env.num_feet
     return _kernel((env.s.points_w[:, :k, 2] - env.ref("points_w")[:, :k, 2]).square().sum(-1), sigma)
 
