@@ -35,8 +35,8 @@ def test_config_defaults_are_table9_and_appendix_c():
     assert (cfg.model.joint_delta_max, cfg.model.root_pos_delta_max, cfg.model.yaw_delta_max) == (1.0, 1.0, 0.25)
     assert vars(cfg.loss) == dict(preserve_joints=10.0, preserve_root_vel_xy=0.5, preserve_root_vel_z=1.0,
                                   preserve_yaw_rate=0.5, smooth_residual=0.05, smooth_joint_vel=0.05,
-                                  smooth_joint_acc=0.05, skating=1.0, scuffing=0.0, grounding=25.0, support=0.0,
-                                  joint_limits=0.01, joint_acc_norm="input")
+                                  smooth_joint_acc=0.05, skating=1.0, scuffing=0.0, grounding=25.0, clearance=0.0,
+                                  support=0.0, joint_limits=0.01, joint_acc_norm="input")
     assert (cfg.train.batch_size, cfg.train.epochs, cfg.train.lr, cfg.train.weight_decay) == (4, 100, 3e-4, 1e-5)
     assert cfg.contact.ground_margin == 0.025
     authors = CorrectConfig.from_mapping({}, profile="authors")
@@ -104,6 +104,13 @@ def test_loss_terms_zero_exactly_when_they_should():
     assert math.isclose(float(on_ground), 0.5 * 30.0 / (T - 1), rel_tol=1e-5)   # one of the two feet slides
     assert float(C.scuffing(slide, h_slide.detach() + 0.1, 0.025, 30.0)) < 1e-6
     (grad,) = torch.autograd.grad(C.scuffing(slide, h_slide + 0.01, 0.025, 30.0), h_slide)
+    assert grad[:, :, 0].sum() < 0 and grad[:, :, 1].abs().sum() == 0
+    # clearance: still feet → 0 at any height; the fast slide 2 cm up → ≈ half of (3 cm)² (one foot of two moves);
+    # 6 cm up → 0; its gradient lifts only the moving foot
+    assert C.clearance(feet, h_slide, 0.05, 0.3, 30.0) == 0
+    assert math.isclose(float(C.clearance(slide, h_slide.detach() + 0.02, 0.05, 0.3, 30.0)), 0.5 * 0.03**2, rel_tol=1e-3)
+    assert C.clearance(slide, h_slide.detach() + 0.06, 0.05, 0.3, 30.0) == 0
+    (grad,) = torch.autograd.grad(C.clearance(slide, h_slide + 0.02, 0.05, 0.3, 30.0), h_slide)
     assert grad[:, :, 0].sum() < 0 and grad[:, :, 1].abs().sum() == 0
     # support: some foot at h = 0 on every frame → 0 (the other may be up); all feet up or sunk → > 0; the gate
     # leaves out frames where the source has no foot down

@@ -130,7 +130,7 @@ def _fake_env(n=2, nj=3, k=2):
                         torque=z(n, nj), action=z(n, nj), action_prev=z(n, nj), action_prev2=z(n, nj))
     ref = {"joint_pos": z(n, nj), "root_pos": z(n, 3), "gravity_b": s.gravity_b.clone(), "lin_vel_b": z(n, 3),
            "ang_vel_b": z(n, 3), "points_h": z(n, k, 3), "points_w": z(n, k, 3), "contact": torch.ones(n, k, dtype=torch.bool)}
-    return SimpleNamespace(s=s, ref=lambda key, offset=0: ref[key], refs=ref, num_feet=k, control_dt=0.02,
+    return SimpleNamespace(s=s, ref=lambda key, offset=0: ref[key], refs=ref, num_feet=k, foot_offsets=z(k), control_dt=0.02,
                            joint_ids=lambda sel=None: slice(None), default_pose=z(nj), batch_size=(n,),
                            joint_limits=torch.tensor([[-1.0, 1.0]] * nj))
 
@@ -160,6 +160,19 @@ def test_reward_terms_on_hand_made_states():
     e.refs["points_w"][0, 0, 2] = 0.10
     e.s.points_w[1, :, 0] = 0.3                                        # world 1: feet off in x only, heights right
     assert T.REWARDS["foot_height_imitation"](e, sigma=0.1).tolist() == pytest.approx([math.exp(-0.25), 1.0], rel=1e-5)
+
+
+def test_swing_clearance_costs_only_low_moving_feet():
+    e = _fake_env()
+    clear = T.REWARDS["swing_clearance"]
+    e.s.points_w[:, :, 2] = 0.01                                       # every sole 1 cm up, 4 cm under the target
+    assert clear(e, height=0.05).tolist() == [1.0, 1.0]               # still feet cost nothing
+    e.s.points_vel_w[0, 0, 0] = 100.0                                  # world 0's foot 0 shuffles (tanh ≈ 1)
+    e.s.points_vel_w[1, 0, 0] = 100.0
+    e.s.points_w[1, 0, 2] = 0.06                                       # world 1's moving foot clears the target
+    assert clear(e, height=0.05, sigma=0.04).tolist() == pytest.approx([math.exp(-1.0), 1.0], rel=1e-5)
+    e.foot_offsets = torch.full((e.num_feet,), 0.01)                   # a 1 cm foot radius lowers the sole to 0
+    assert clear(e, height=0.05, sigma=0.05)[0] == pytest.approx(math.exp(-1.0), rel=1e-5)
 
 
 def test_adaptive_sampler_follows_failures():

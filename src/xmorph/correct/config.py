@@ -47,6 +47,9 @@ class LossConfig:
     # moving foot must stop or lift; Table 1's foot slip counts every near-ground foot (docs/corrector.md)
     scuffing: float = 0.0
     grounding: float = 25.0
+    # not in Table 9: shortfall² of a moving foot under contact.swing_height (m²) — swings reach a step height
+    # instead of skimming the floor, so the tracker trained on them has steps to follow (docs/corrector.md)
+    clearance: float = 0.0
     # not in Table 9: |h| of the lowest foot per frame — some foot is always down (no hovering)
     support: float = 0.0
     joint_limits: float = 0.01
@@ -63,7 +66,7 @@ JOINT_ACC_NORMS = ("input", "frame")
 # support), other weights.
 AUTHORS_LOSS = dict(preserve_joints=10.0, preserve_root_vel_xy=0.1, preserve_root_vel_z=0.75, preserve_yaw_rate=0.5,
                     smooth_residual=0.5, smooth_joint_vel=0.0, smooth_joint_acc=0.0, skating=2.5, grounding=25.0,
-                    joint_limits=0.01, scuffing=0.0, support=0.0)
+                    joint_limits=0.01, scuffing=0.0, support=0.0, clearance=0.0)
 
 
 @dataclass
@@ -78,6 +81,8 @@ class ContactConfig:
     ground_margin: float = 0.025      # m, σ of the height factor (authors' corrector)
     contact_speed: float = 1.0        # m/s, σ of the speed factor (0 = height only, as the authors)
     ground_height: float = 0.0        # m, z of the floor
+    swing_height: float = 0.05        # m, the step height the clearance term asks of a moving foot
+    swing_speed: float = 0.3          # m/s, tanh scale of "moving" in the clearance term
     smooth_passes: int = 1            # passes of the [0.25, 0.5, 0.25] temporal filter
     source_gate: bool = True          # gate skating/grounding by the source clip's contact when one is given
     # also ground the corrected clip's *own* slow, low feet (the same rule on the output, no gradient): a foot

@@ -15,12 +15,12 @@ from tensordict import TensorDict
 from torch import nn
 
 from xmorph.correct.config import ContactConfig, LossConfig
-from xmorph.motion.contact_terms import grounding, scuffing, skating, support
+from xmorph.motion.contact_terms import clearance, grounding, scuffing, skating, support
 from xmorph.motion.rotations import quat_to_euler_zyx, wrap_angle
 
 LOSS_TERMS = ("preserve_joints", "preserve_root_vel_xy", "preserve_root_vel_z", "preserve_yaw_rate",
-              "smooth_residual", "smooth_joint_vel", "smooth_joint_acc", "skating", "scuffing", "grounding",
-              "support", "joint_limits")
+              "smooth_residual", "smooth_joint_vel", "smooth_joint_acc", "skating", "scuffing", "clearance",
+              "grounding", "support", "joint_limits")
 
 
 # ---------------------------------------------------------------------------------------------- helpers
@@ -189,6 +189,8 @@ class CorrectorLoss(nn.Module):
                                  if self.weights.joint_acc_norm == "input" else joint_acceleration_smoothness(q, mask)),
             "skating": skating(feet, weight, self.fps, pair_mask(mask)),
             "scuffing": scuffing(feet, height, self.contact.ground_margin, self.fps, pair_mask(mask)),
+            "clearance": clearance(feet, height, self.contact.swing_height, self.contact.swing_speed, self.fps,
+                                   pair_mask(mask)),
             "grounding": grounding(height, ground_w * mask.unsqueeze(-1)),
             "support": support(height, mask if gate is None else mask * gate),
             "joint_limits": joint_limit_violation(q, self.lower, self.upper, mask),

@@ -4,8 +4,8 @@ Shapes: any leading dims ``...``, frames T, feet K. ``height`` [..., T, K] is ea
 height above the ground (m, < 0 = inside it), ``foot_pos`` [..., T, K, 3] world positions (m), ``weight``
 [..., T, K] contact weights (no gradient expected). ``skating`` and ``grounding`` are the paper's (Tables 6
 and 9). ``scuffing`` and ``support`` go beyond it: Table 1's foot slip counts *every* foot near the ground,
-so a foot that moves there must stop or lift (``scuffing``), and lifting must not turn into hovering
-(``support``).
+so a foot that moves there must stop or lift (``scuffing``, or ``clearance`` with a set step height), and
+lifting must not turn into hovering (``support``).
 """
 
 from __future__ import annotations
@@ -58,6 +58,20 @@ def scuffing(foot_pos: torch.Tensor, height: torch.Tensor, margin: float, fps: f
     h = 0.5 * (height[..., 1:, :] + height[..., :-1, :]).clamp(min=0.0)
     near = torch.exp(-(h / max(margin, 1e-3)) ** 2)
     return _weighted_mean(step * near, None if step_weight is None else step_weight.unsqueeze(-1))
+
+
+def clearance(foot_pos: torch.Tensor, height: torch.Tensor, target: float, speed_scale: float, fps: float,
+              step_weight: torch.Tensor | None = None) -> torch.Tensor:
+    """Mean over steps and feet of max(target − h̄, 0)² · tanh(u / speed_scale) (m²), differentiated.
+
+    h̄ is the step's mean contact-surface height, u its horizontal speed (m/s). A foot that moves lower than
+    ``target`` (m) costs, a still foot or one above ``target`` does not: swings reach a step height, stance feet
+    stay put. ``step_weight`` [..., T − 1] masks steps. 0 iff every moving foot clears ``target``.
+    """
+    h = 0.5 * (height[..., 1:, :] + height[..., :-1, :])
+    moving = torch.tanh(horizontal_steps(foot_pos, fps) / max(speed_scale, 1e-6))
+    shortfall = (target - h).clamp(min=0.0)
+    return _weighted_mean(shortfall.square() * moving, None if step_weight is None else step_weight.unsqueeze(-1))
 
 
 def support(height: torch.Tensor, frame_weight: torch.Tensor | None = None) -> torch.Tensor:

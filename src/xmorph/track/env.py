@@ -32,6 +32,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
+from xmorph.metrics.common import foot_contact_offsets
 from xmorph.track import quat
 from xmorph.track import terms as T
 from xmorph.track.config import TrackConfig
@@ -184,6 +185,7 @@ class TrackingEnv(EnvBase):
         self.body_ids = np.arange(1, m.nbody)
         self.point_kind = [("site", m.site(p).id) if _has(m, "site", p) else ("body", m.body(p).id) for p in spec.points]
         self.num_feet = len(spec.feet)
+        self.foot_offsets = torch.as_tensor(foot_contact_offsets(spec), dtype=torch.float32)  # [K] m, point above sole
         self.ee_ids = [spec.points.index(p) for p in spec.end_effectors.values()] or list(range(self.num_feet))
         self.sensor_adr = np.array([m.sensor_adr[m.sensor(f"xm_contact_{i}").id] for i in range(len(feet_bodies) + len(bad))],
                                    dtype=np.int64)
