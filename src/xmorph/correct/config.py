@@ -48,7 +48,8 @@ class LossConfig:
     scuffing: float = 0.0
     grounding: float = 25.0
     # not in Table 9: shortfall² of a moving foot under contact.swing_height (m²) — swings reach a step height
-    # instead of skimming the floor, so the tracker trained on them has steps to follow (docs/corrector.md)
+    # instead of skimming the floor; the Go2 trackers trained on such references still did not step
+    # (docs/corrector.md, "Step height")
     clearance: float = 0.0
     # not in Table 9: |h| of the lowest foot per frame — some foot is always down (no hovering)
     support: float = 0.0

@@ -210,7 +210,8 @@ def swing_clearance(env, height: float = 0.05, speed: float = 0.3, sigma: float 
     """exp(−Σ_feet max(height − h, 0)² · tanh(‖v_xy‖ / speed) / σ²): h = the foot's sole above the floor (m),
     v_xy its horizontal world speed (m/s). A foot that moves over the floor lower than ``height`` costs; a still
     foot or one that clears ``height`` does not, so feet may stand or step but not shuffle (Isaac Lab's Spot
-    ``foot_clearance``, made one-sided). Table 13 has no such term (docs/tracking.md, "Reading foot slip")."""
+    ``foot_clearance``, made one-sided). Table 13 has no such term and no recipe uses it: at weight 1 the Go2
+    teachers slid their feet less instead of stepping (docs/tracking.md, "Reading foot slip")."""
     k = env.num_feet
     sole = env.s.points_w[:, :k, 2] - env.foot_offsets
     moving = torch.tanh(env.s.points_vel_w[:, :k, :2].norm(dim=-1) / speed)
