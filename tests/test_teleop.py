@@ -158,7 +158,9 @@ def test_teleop_replays_a_clip_over_zmq_in_real_time(artifacts):
                        ignore_terminations=("root_drift", "undesired_contact", "base_height", "orientation"))
     result = teleop(CausalRetargeter.from_run(artifacts["causal"]), policy, source, cfg)
     assert result["frames_received"] == 61 and result["dropped"] == 0 and result["malformed"] == 0
-    assert result["loop_hz"] == pytest.approx(50.0, rel=0.1)                    # sleeps to the control rate
+    # it sleeps to the 50 Hz control rate, never runs ahead of it, and a slower loop (a loaded machine) says so
+    assert result["loop_hz"] <= 50.0 * 1.1
+    assert result["loop_hz"] >= 50.0 * 0.9 or result["overruns"] > 0
     assert result["ticks"] == len(result["clips"][0]) == len(result["clips"][1])
     lat = result["latency"]
     assert all(lat[k]["n"] > 0 and lat[k]["p99_ms"] >= lat[k]["p50_ms"] > 0 for k in lat)

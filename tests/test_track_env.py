@@ -245,3 +245,13 @@ def test_motion_id_is_a_fixed_size_clip_descriptor():
     fake = SimpleNamespace(library=two, clip=torch.tensor([1, 0]), phase=lambda: torch.tensor([0.0, 0.5]))
     x = T.OBSERVATIONS["motion_id"](fake)
     assert x.shape == (2, len(ReferenceLibrary.DESCRIPTOR) + 1) and torch.equal(x[0, :-1], two.descriptor[1])
+
+
+def test_joint_damping_override_reaches_the_batch(cfg):
+    from xmorph.track.env import TrackingEnv
+
+    default = TrackingEnv(load_track_config(RECIPE, overrides=SMALL), seed=0)
+    assert default.model.dof_damping[default.robot.dof_index].tolist() == [2.0] * 12     # the Go2 MJCF's figure
+    e = TrackingEnv(load_track_config(RECIPE, overrides={**SMALL, "env": {**SMALL["env"], "joint_damping": 0.1}}), seed=0)
+    assert e.model.dof_damping[e.robot.dof_index].tolist() == pytest.approx([0.1] * 12)
+    assert e.model.dof_damping[:6].tolist() == default.model.dof_damping[:6].tolist()     # the free joint is left alone

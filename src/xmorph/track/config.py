@@ -68,6 +68,9 @@ class EnvCfg:
     reward_dt_scale: bool = True       # multiply rewards by the control dt (legged_gym / mjlab convention)
     kp: float | None = None            # override the spec's PD gains for tracking (None: the spec's)
     kd: float | None = None
+    # override the MJCF's passive joint damping (N·m·s/rad) of the actuated joints (None: the MJCF's). The Go2's
+    # Menagerie figure (2) suits its kp 100 servos; beside the authors' RL gains 20 / 0.5 it slows every joint
+    joint_damping: float | None = None
 
 
 @dataclass

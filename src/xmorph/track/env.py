@@ -160,6 +160,8 @@ class TrackingEnv(EnvBase):
         tspec = _TrackingSpec(spec, cfg.env.kp, cfg.env.kd, feet_bodies, bad, scene=self.build_scene)
         self.robot = build_model(tspec)
         m = self.robot.model
+        if cfg.env.joint_damping is not None:
+            m.dof_damping[self.robot.dof_index] = float(cfg.env.joint_damping)
         self.model = m
         self.control_dt = spec.sim_dt * spec.decimation
         self.decimation = spec.decimation
