@@ -206,3 +206,17 @@ def test_eval_refs_synth_seed_draws_unseen_clips_and_rejects_misuse():
     tiny = load_track_config("recipes/go2_locomotion.yaml", overrides=TINY)
     with pytest.raises(XMorphError, match="not 'synth'"):
         load_refs("synth:777", tiny, spec)
+
+
+def test_eval_warns_when_recipe_changes_the_trained_physics(tmp_path, caplog):
+    from xmorph.track.evaluate import load_policy
+
+    trained = tmp_path / "go2_jd.yaml"
+    trained.write_text("name: go2_jd\nextends: go2_locomotion\ntrack:\n  env: {joint_damping: 0.0}\n")
+    ckpt = tmp_path / "checkpoint.pt"
+    torch.save({"actor": {}, "recipe": str(trained)}, ckpt)
+    with caplog.at_level("WARNING", logger="xmorph.eval"):
+        assert load_policy(ckpt).cfg.env.joint_damping == 0.0                  # its own recipe: no warning
+        assert not caplog.records
+        assert load_policy(ckpt, "go2_locomotion").cfg.env.joint_damping is None
+    assert "env.joint_damping 0.0 → None" in caplog.text and str(trained) in caplog.text

@@ -17,6 +17,7 @@ the recipe it was trained with; any clips: its privileged ``motion_id`` is a per
 from __future__ import annotations
 
 import copy
+import logging
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -82,11 +83,27 @@ def load_policy(run: str | Path, recipe: str | None = None, profile: str | None 
         raise XMorphError(f"{ckpt}: neither a student nor a teacher checkpoint")
     from xmorph.track.config import load_track_config
 
-    recipe = recipe or state.get("recipe")
+    trained_with = state.get("recipe")
+    recipe = recipe or trained_with
     if not recipe:
         raise XMorphError(f"{ckpt} is a teacher checkpoint: give --recipe (and --profile) it was trained with")
     cfg = load_track_config(recipe, profile=profile)
+    if trained_with and str(recipe) != str(trained_with) and Path(trained_with).is_file():
+        _warn_physics_change(ckpt, load_track_config(trained_with, profile=profile).env, trained_with, cfg.env, recipe)
     return Policy("teacher", cfg, str(run), None, None)  # net bound to the env in evaluate()
+
+
+PHYSICS_KEYS = ("kp", "kd", "joint_damping", "action_clip", "contact_threshold")
+
+
+def _warn_physics_change(ckpt, trained, trained_file, given, given_file) -> None:
+    """Log the ``env`` settings that change the simulated robot between the training recipe and ``--recipe``."""
+    changed = [f"env.{k} {getattr(trained, k)} → {getattr(given, k)}" for k in PHYSICS_KEYS
+               if getattr(trained, k) != getattr(given, k)]
+    if changed:
+        logging.getLogger("xmorph.eval").warning(
+            "%s was trained with %s; --recipe %s simulates another robot (%s): pass the training recipe to "
+            "evaluate it as trained", ckpt, trained_file, given_file, ", ".join(changed))
 
 
 def _fresh_synth(refs: str, cfg, spec) -> tuple[list[MotionClip], str]:
