@@ -247,7 +247,7 @@ def test_motion_id_is_a_fixed_size_clip_descriptor():
     assert x.shape == (2, len(ReferenceLibrary.DESCRIPTOR) + 1) and torch.equal(x[0, :-1], two.descriptor[1])
 
 
-def test_joint_damping_override_reaches_the_batch(cfg):
+def test_joint_damping_override_sets_the_model_joints(cfg):
     from xmorph.track.env import TrackingEnv
 
     default = TrackingEnv(load_track_config(RECIPE, overrides=SMALL), seed=0)
@@ -255,3 +255,5 @@ def test_joint_damping_override_reaches_the_batch(cfg):
     e = TrackingEnv(load_track_config(RECIPE, overrides={**SMALL, "env": {**SMALL["env"], "joint_damping": 0.1}}), seed=0)
     assert e.model.dof_damping[e.robot.dof_index].tolist() == pytest.approx([0.1] * 12)
     assert e.model.dof_damping[:6].tolist() == default.model.dof_damping[:6].tolist()     # the free joint is left alone
+    with pytest.raises(SpecError, match="joint_damping"):
+        load_track_config(RECIPE, overrides={**SMALL, "env": {**SMALL["env"], "joint_damping": -1.0}})

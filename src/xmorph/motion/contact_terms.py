@@ -25,6 +25,17 @@ def horizontal_steps(foot_pos: torch.Tensor, fps: float) -> torch.Tensor:
     return (foot_pos[..., 1:, :, :2] - foot_pos[..., :-1, :, :2]).norm(dim=-1) * fps
 
 
+def step_heights(height: torch.Tensor) -> torch.Tensor:
+    """Mean height [..., T − 1, K] (m) of each step t → t + 1 of heights [..., T, K]."""
+    return 0.5 * (height[..., 1:, :] + height[..., :-1, :])
+
+
+def clearance_shortfall(height: torch.Tensor, speed: torch.Tensor, target: float, speed_scale: float) -> torch.Tensor:
+    """Per foot max(target − h, 0)² · tanh(u / speed_scale) (m²) of heights h (m) and horizontal speeds u (m/s) of
+    the same shape: how far a moving foot stays under the step height ``target`` (a still foot scores 0)."""
+    return (target - height).clamp(min=0.0).square() * torch.tanh(speed / max(speed_scale, 1e-6))
+
+
 def skating(foot_pos: torch.Tensor, weight: torch.Tensor, fps: float,
             step_weight: torch.Tensor | None = None) -> torch.Tensor:
     """Contact-weighted mean horizontal foot speed (m/s), the authors' skating loss.
@@ -55,7 +66,7 @@ def scuffing(foot_pos: torch.Tensor, height: torch.Tensor, margin: float, fps: f
     (e.g. 1 where both frames are real) masks steps. 0 iff no foot moves within a few margins of the ground.
     """
     step = horizontal_steps(foot_pos, fps)
-    h = 0.5 * (height[..., 1:, :] + height[..., :-1, :]).clamp(min=0.0)
+    h = step_heights(height).clamp(min=0.0)
     near = torch.exp(-(h / max(margin, 1e-3)) ** 2)
     return _weighted_mean(step * near, None if step_weight is None else step_weight.unsqueeze(-1))
 
@@ -68,10 +79,8 @@ def clearance(foot_pos: torch.Tensor, height: torch.Tensor, target: float, speed
     ``target`` (m) costs, a still foot or one above ``target`` does not: swings reach a step height, stance feet
     stay put. ``step_weight`` [..., T − 1] masks steps. 0 iff every moving foot clears ``target``.
     """
-    h = 0.5 * (height[..., 1:, :] + height[..., :-1, :])
-    moving = torch.tanh(horizontal_steps(foot_pos, fps) / max(speed_scale, 1e-6))
-    shortfall = (target - h).clamp(min=0.0)
-    return _weighted_mean(shortfall.square() * moving, None if step_weight is None else step_weight.unsqueeze(-1))
+    cost = clearance_shortfall(step_heights(height), horizontal_steps(foot_pos, fps), target, speed_scale)
+    return _weighted_mean(cost, None if step_weight is None else step_weight.unsqueeze(-1))
 
 
 def support(height: torch.Tensor, frame_weight: torch.Tensor | None = None) -> torch.Tensor:

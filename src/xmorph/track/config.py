@@ -246,6 +246,9 @@ def track_config(data: dict, file: str = "<recipe>", overrides: dict | None = No
     if cfg.ppo.start_method not in START_METHODS:
         raise SpecError(file, "track.ppo.start_method", f"unknown start method {cfg.ppo.start_method!r}",
                         closest(cfg.ppo.start_method, list(START_METHODS)))
+    if cfg.env.joint_damping is not None and cfg.env.joint_damping < 0:
+        raise SpecError(file, "track.env.joint_damping", f"must be ≥ 0 N·m·s/rad, got {cfg.env.joint_damping!r}",
+                        "leave it out to keep the MJCF's damping")
     if cfg.student.history < 1:
         raise SpecError(file, "track.student.history", f"history {cfg.student.history} < 1",
                         "1 = the current observation only")

@@ -17,6 +17,8 @@ from typing import Callable
 
 import torch
 
+from xmorph.motion.contact_terms import clearance_shortfall
+
 OBSERVATIONS: dict[str, Callable] = {}
 REWARDS: dict[str, Callable] = {}
 TERMINATIONS: dict[str, Callable] = {}
@@ -214,8 +216,8 @@ def swing_clearance(env, height: float = 0.05, speed: float = 0.3, sigma: float 
     teachers slid their feet less instead of stepping (docs/tracking.md, "Reading foot slip")."""
     k = env.num_feet
     sole = env.s.points_w[:, :k, 2] - env.foot_offsets
-    moving = torch.tanh(env.s.points_vel_w[:, :k, :2].norm(dim=-1) / speed)
-    return _kernel(((height - sole).clamp(min=0.0).square() * moving).sum(-1), sigma)
+    cost = clearance_shortfall(sole, env.s.points_vel_w[:, :k, :2].norm(dim=-1), height, speed)
+    return _kernel(cost.sum(-1), sigma)
 
 
 @reward
