@@ -19,6 +19,9 @@ For every clip (and pooled over all frames of all clips) it prints:
   feet move in lock-step with the source steps).
 - **Table 1** reference metrics of the raw retargeter output (``reference_metrics_batch``, pooled), next to the
   paper's raw row for Go2 locomotion; per clip, ``slip`` (foot slip, cm/s) and ``float`` (floating error, cm).
+- **swing**: ``xmorph.retarget.quality.swing_ratio`` — the target feet's path amplitude (heading frame, 1 s
+  windows) over the source feet's, median over windows where the source steps; pooled = the frame-weighted mean.
+  With the speed mapping a faithful stride is about the vmax ratio (Go2 ≈ 0.9); ≈ 0 = gliding on still legs.
 - **support**: the Table-1 metrics only look at feet near the ground, so a robot hovering above it scores
   well. ``low`` = median over frames of the lowest foot's contact-surface height (cm), ``grounded`` =
   fraction of frames whose lowest foot is within ``near_ground_height`` (2.5 cm) of the ground.
@@ -147,6 +150,7 @@ def main(argv=None) -> int:
     from xmorph.commands.retarget import load_clips
     from xmorph.metrics.reference import reference_metrics, reference_metrics_batch
     from xmorph.retarget.infer import load_checkpoint, retarget_clips
+    from xmorph.retarget.quality import swing_ratio
 
     net, meta = load_checkpoint(args.checkpoint, "cpu")
     src_spec, dst_spec = net.robot("source"), net.robot("target")
@@ -174,6 +178,7 @@ def main(argv=None) -> int:
             pooled[n][1].append(b)
         row["yaw_gain"] = float(np.dot(ws - ws.mean(), wt - wt.mean()) / max(np.dot(ws - ws.mean(), ws - ws.mean()), 1e-12))
         row.update(timing(c, r, src_spec, dst_spec))
+        row["swing"] = swing_ratio(c, r, src_spec, dst_spec)
         row["clamped"] = int(r.meta["clamped"])
         row["limit_violations"] = int(sum(1 for v in r.limit_violations(dst_spec).values() if v > 0))
         rows.append(row)
@@ -182,6 +187,8 @@ def main(argv=None) -> int:
     for key in ("f_ratio", "f_ok", "lock"):
         vals = [r[key] for r in rows if math.isfinite(r[key])]
         pool[key] = float(np.average(vals, weights=[r["windows"] for r in rows if math.isfinite(r[key])])) if vals else math.nan
+    swung = [r for r in rows if math.isfinite(r["swing"])]
+    pool["swing"] = float(np.average([r["swing"] for r in swung], weights=[r["frames"] for r in swung])) if swung else math.nan
     pool["windows"] = sum(r["windows"] for r in rows)
     pool["clamped"] = sum(r["clamped"] for r in rows)
     pool["limit_violations"] = sum(r["limit_violations"] for r in rows)
@@ -216,7 +223,7 @@ def main(argv=None) -> int:
         json.dump(result, sys.stdout, indent=1, default=float)
         print()
         return 0
-    cols = ["clip", "frames", "vx", "yaw", "vx_s", "yaw_s", "f_ratio", "f_ok", "lock", "windows", "slip", "float",
+    cols = ["clip", "frames", "vx", "yaw", "vx_s", "yaw_s", "f_ratio", "f_ok", "lock", "windows", "swing", "slip", "float",
             "low", "grounded", "clamped"]
     print(f"retarget quality — {meta['task']}, checkpoint {args.checkpoint} (step {meta.get('step')}), "
           f"*_s = {k}-frame moving average")

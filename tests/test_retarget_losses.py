@@ -135,6 +135,24 @@ def test_gait_sync():
     assert L.gait_sync_loss(torch.cat([trot, slow]), standing) < 1e-5
 
 
+def test_swing_amplitude():
+    """0 when every target foot swings ``scale`` times as far as the source's feet, ≈ 1 for still feet (with a
+    gradient that makes them swing), and grows with the mismatch either way; a still source counts for nothing."""
+    t = torch.arange(32) / 30.0
+    step = torch.sin(2 * math.pi * 1.5 * t)
+    path = torch.stack([step, torch.zeros_like(step), 0.3 * step], -1)                     # [T, 3], forward + up
+    src = torch.stack([0.08 * path, 0.08 * path, -0.08 * path, -0.08 * path], -2)[None]    # [1, T, 4, 3]
+    trot = torch.stack([path, -path, -path, path], -2)[None] * 0.08 * 0.9
+    assert L.swing_amplitude_loss(trot, src, 0.9) < 1e-6
+    still = torch.zeros(1, 32, 4, 3, requires_grad=True)
+    loss = L.swing_amplitude_loss(still + 0.001 * torch.randn(1, 32, 4, 3), src, 0.9)
+    loss.backward()
+    assert 0.9 < float(loss) <= 1.0 and torch.isfinite(still.grad).all() and still.grad.abs().max() > 0
+    assert L.swing_amplitude_loss(2 * trot, src, 0.9) == pytest.approx(1.0, rel=1e-3)   # twice as far: (2 − 1)²
+    standing = torch.cat([src, torch.zeros_like(src)])                                    # second window stands
+    assert L.swing_amplitude_loss(torch.cat([trot, 5 * trot]), standing, 0.9) < 1e-6
+
+
 @pytest.fixture(scope="module")
 def loss_module():
     torch.manual_seed(0)
@@ -170,7 +188,7 @@ def test_retarget_loss_terms(loss_module):
 
 
 def test_terms_of_ours_are_off_by_default_and_weighted_when_on(loss_module):
-    """Scuffing, support, EE direction, gait sync: not in Table 6, so weight 0 by default (the terms read 0);
+    """Scuffing, support, EE direction, gait sync, swing: not in Table 6, so weight 0 by default (the terms read 0);
     switched on they are weighted and positive for an untrained net's motion, with gradients."""
     import dataclasses
 
@@ -178,13 +196,14 @@ def test_terms_of_ours_are_off_by_default_and_weighted_when_on(loss_module):
                     batch_size=[])
     off = loss_module(td)
     assert off["loss_scuffing"] == 0 and off["loss_support"] == 0
-    assert off["loss_ee_direction"] == 0 and off["loss_gait_sync"] == 0
+    assert off["loss_ee_direction"] == 0 and off["loss_gait_sync"] == 0 and off["loss_swing"] == 0
     on = RetargetLoss(loss_module.net, dataclasses.replace(loss_module.cfg, scuffing=2.0, support=10.0,
-                                                           ee_direction=10.0, gait_sync=5.0), 30.0)
+                                                           ee_direction=10.0, gait_sync=5.0, swing=20.0), 30.0)
     out = on(td)
     assert out["loss_scuffing"] > 0 and out["loss_support"] > 0
-    assert out["loss_ee_direction"] > 0 and out["loss_gait_sync"] > 0
-    (out["loss_ee_direction"] + out["loss_gait_sync"]).backward()
+    assert out["loss_ee_direction"] > 0 and out["loss_gait_sync"] > 0 and out["loss_swing"] > 0
+    assert on.swing_scale == pytest.approx(1.0)          # vmax not given: the speed mapping is the identity
+    (out["loss_ee_direction"] + out["loss_gait_sync"] + out["loss_swing"]).backward()
     assert any(p.grad is not None and p.grad.abs().sum() > 0 for p in L.generator_parameters(loss_module.net))
     loss_module.net.zero_grad(set_to_none=True)
 

@@ -1,4 +1,5 @@
-"""End-effector trajectory correlation (xmorph.retarget.quality): heading-frame invariant, signed, NaN when still."""
+"""End-effector trajectory correlation (xmorph.retarget.quality): heading-frame invariant, signed, NaN when still;
+the leg-swing ratio: 1 for a clip against itself, ≈ 0 for still legs, NaN when the source never steps."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import torch
 from xmorph.errors import XMorphError
 from xmorph.motion.clip import MotionClip
 from xmorph.motion.rotations import quat_from_euler_zyx
-from xmorph.retarget.quality import ee_correlation
+from xmorph.retarget.quality import ee_correlation, swing_ratio
 from xmorph.spec.task import load_task
 
 T, FPS = 60, 30.0
@@ -55,6 +56,19 @@ def test_ee_correlation_still_target_and_bad_input(task):
         ee_correlation([src], [src], load_task("go2_locomotion"))
     with pytest.raises(XMorphError, match="matching"):
         ee_correlation([src], [], task)
+
+
+def test_swing_ratio(task):
+    go2 = task.target
+    swinging = posed(go2, "FL_thigh_joint", 0.4)
+    assert swing_ratio(swinging, swinging, go2, go2) == pytest.approx(1.0)
+    turned = posed(go2, "FL_thigh_joint", 0.4, yaw=1.2, offset=(3.0, -2.0))   # heading frame: the root pose does not count
+    assert swing_ratio(swinging, turned, go2, go2) == pytest.approx(1.0)
+    half = posed(go2, "FL_thigh_joint", 0.2)
+    assert 0.4 < swing_ratio(swinging, half, go2, go2) < 0.6
+    still = posed(go2, "FL_thigh_joint", 0.0)
+    assert swing_ratio(swinging, still, go2, go2) < 1e-9
+    assert math.isnan(swing_ratio(still, swinging, go2, go2))                  # the source never steps
 
 
 def test_benchmark_reports_ee_per_clip(tmp_path, capsys):

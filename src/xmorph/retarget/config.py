@@ -54,6 +54,8 @@ class LossConfig:
     ee: float = 0.0
     ee_direction: float = 0.0  # not in Table 6: 1 − cosine of the target EE path vs the source's (scale-free)
     gait_sync: float = 0.0     # not in Table 6: the target's feet step in time with the source's (losses.gait_sync_loss)
+    swing: float = 0.0         # not in Table 6: the target's feet swing as far as the source's (× swing_scale)
+    swing_scale: float = 0.0   # target/source leg-swing amplitude; 0 = the speed mapping's vmax ratio
     ground_margin: float = 0.025          # σ of the soft contact rule (m)
     contact_gate: str = "per_foot"        # per_foot: each target foot by its own height/speed; source: the paper's
     contact_speed: float = 0.1            # u_c of the per-foot planted weight (m/s), as the Table-1 contact rule

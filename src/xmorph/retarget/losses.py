@@ -23,7 +23,7 @@ from xmorph.retarget.modules import RetargetNet
 
 LOSS_KEYS = ("loss_rec", "loss_adv", "loss_cycle_latent", "loss_cycle_fk", "loss_cycle_motion", "loss_retar_vel",
              "loss_retar_yaw", "loss_joint_limits", "loss_skating", "loss_grounding", "loss_scuffing",
-             "loss_support", "loss_ee", "loss_ee_direction", "loss_gait_sync")
+             "loss_support", "loss_ee", "loss_ee_direction", "loss_gait_sync", "loss_swing")
 
 # User loss terms (plug-ins): name → fn(loss_module, batch) -> scalar tensor, weighted by the recipe's
 # ``retarget.loss.extra: {name: weight}`` and logged as ``loss_<name>``. ``batch`` is the source → target
@@ -206,6 +206,31 @@ def gait_sync_loss(h_dst: torch.Tensor, h_src: torch.Tensor, min_rms: float = 0.
     return (weight * (1.0 - cos.abs().amax(-1))).sum()
 
 
+def path_rms(pos: torch.Tensor, soft_floor: float = 0.0) -> torch.Tensor:
+    """RMS distance [..., K] (m) of each point's path [..., T, K, 3] from its own mean over the window, as
+    sqrt(mean square + ``soft_floor``²): a nearly still point keeps a bounded, non-zero gradient."""
+    return ((pos - pos.mean(-3, keepdim=True)).square().sum(-1).mean(-2) + soft_floor ** 2).sqrt()
+
+
+def swing_amplitude_loss(pos_dst: torch.Tensor, pos_src: torch.Tensor, scale: float,
+                         min_rms: float = 0.001) -> torch.Tensor:
+    """Leg-swing amplitude: each target contact point's path should be ``scale`` times as large as the source's.
+
+    ``pos_*`` [B, T, K, 3]: contact points in the root frame (m). The source's amplitude is the mean over its
+    points of :func:`path_rms` (a walking human's feet: 6–11 cm); the loss is the squared relative error
+    (rms_dst / (scale · rms_src) − 1)², averaged over the target's points, windows weighted by the source's
+    amplitude (standing counts little). The target's amplitude is softly floored and the goal floored at
+``min_rms`` (m). Scale-aware, unlike
+    :func:`gait_sync_loss`, which asks only for the timing: a target stepping in time with 1 mm strides costs
+    it nothing, and costs this ≈ 1. Zero when every target point moves ``scale`` times as far as the source's
+    points do on average."""
+    rms_src = path_rms(pos_src.detach()).mean(-1)                                             # [B]
+    rms_dst = path_rms(pos_dst, min_rms)                                                      # [B, K]
+    goal = (scale * rms_src).clamp_min(min_rms)
+    weight = rms_src / rms_src.sum().clamp_min(1e-9)
+    return (weight * (rms_dst / goal[..., None] - 1.0).square().mean(-1)).sum()
+
+
 # ---------------------------------------------------------------------------------------------- module
 class RetargetLoss(LossModule):
     """All generator losses of one training step, both directions (source→target and target→source).
@@ -240,6 +265,8 @@ class RetargetLoss(LossModule):
         # columns of the FK output holding each side's contact points and end effectors
         self._contact_idx = {s: [net.fk[s].names.index(c) for c in net.contacts[s]] for s in ("source", "target")}
         self._ee_idx = {s: [net.fk[s].names.index(e) for e in net.ees[s]] for s in ("source", "target")}
+        # leg-swing amplitude ratio: the speed mapping's, unless the recipe sets one
+        self.swing_scale = self.cfg.swing_scale or self.vmax["target"] / max(self.vmax["source"], 1e-6)
         if self.cfg.gait_sync and min(len(net.contacts["source"]), len(net.contacts["target"])) < 2:
             raise XMorphError("retarget loss.gait_sync needs at least 2 contact points on each robot (the task "
                               "spec's contacts: source / target) — set it to 0 for this task")
@@ -325,7 +352,7 @@ class RetargetLoss(LossModule):
     def _physics(self, raw_src, local_src, raw_dst, local_dst) -> dict[str, torch.Tensor]:
         net, cfg = self.net, self.cfg
         terms = {k: torch.zeros(()) for k in ("loss_skating", "loss_grounding", "loss_scuffing", "loss_support", "loss_ee",
-                                           "loss_ee_direction", "loss_gait_sync")}
+                                           "loss_ee_direction", "loss_gait_sync", "loss_swing")}
         contacts_src = local_src[..., self._contact_idx["source"], :]            # root frame [B, T, K, 3]
         contacts_dst = local_dst[..., self._contact_idx["target"], :]
         if cfg.skating or cfg.grounding or cfg.scuffing or cfg.support:
@@ -354,6 +381,8 @@ class RetargetLoss(LossModule):
                 terms["loss_support"] = cfg.support * support(height, src_gate)
         if cfg.gait_sync:
             terms["loss_gait_sync"] = cfg.gait_sync * gait_sync_loss(contacts_dst[..., 2], contacts_src[..., 2].detach())
+        if cfg.swing:
+            terms["loss_swing"] = cfg.swing * swing_amplitude_loss(contacts_dst, contacts_src, self.swing_scale)
         if (cfg.ee or cfg.ee_direction) and net.ees["target"]:
             src = local_src[..., self._ee_idx["source"], :].detach()
             dst = local_dst[..., self._ee_idx["target"], :]

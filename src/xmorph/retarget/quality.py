@@ -67,3 +67,26 @@ def ee_correlation(sources: list[MotionClip], targets: list[MotionClip], task) -
         row["source_rms"] = rms_src          # how much the source point moves (robot sizes): ~0 = a still hand
         out[f"{a}→{b}"] = row
     return out
+
+
+def swing_ratio(source: MotionClip, target: MotionClip, src_spec, dst_spec, window_s: float = 1.0,
+                min_rms: float = 0.01) -> float:
+    """Leg-swing amplitude of ``target`` relative to its ``source`` (the retargeter's ``loss.swing`` as a metric).
+
+    Per window of ``window_s`` seconds (half-overlapping) where the source's feet move (mean path RMS of its
+    foot points ≥ ``min_rms`` m): the mean over the target's feet of their path RMS (heading frame, m, window
+    mean removed) over the same for the source's foot points. Returns the median over those windows (NaN if
+    the source never steps). A human walk retargeted with the speed mapping should give about the mapping's
+    vmax ratio (Go2: 0.9); a target that glides on still legs gives ≈ 0."""
+    def rms(points: np.ndarray) -> np.ndarray:                                     # [W, K, 3] → [K]
+        return np.sqrt(((points - points.mean(0, keepdims=True)) ** 2).sum(-1).mean(0))
+
+    src = heading_frame_points(source, src_spec, list(src_spec.feet)) * float(src_spec.nominal_base_height)
+    dst = heading_frame_points(target, dst_spec, list(dst_spec.feet)) * float(dst_spec.nominal_base_height)
+    n = max(2, int(round(window_s * source.fps)))
+    ratios = []
+    for a in range(0, len(src) - n + 1, n // 2):
+        s = rms(src[a: a + n]).mean()
+        if s >= min_rms:
+            ratios.append(rms(dst[a: a + n]).mean() / s)
+    return float(np.median(ratios)) if ratios else math.nan
