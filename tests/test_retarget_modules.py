@@ -115,3 +115,5 @@ def test_config_defaults_and_errors():
         build_config({"train": {"steps": "many"}})
     with pytest.raises(SpecError, match="unknown key"):
         build_config({"optimiser": {}})
+    with pytest.raises(SpecError, match=r"r\.yaml.*retarget\.loss\.swing_scale: must be ≥ 0"):
+        build_config({"loss": {"swing_scale": -0.5}}, file="r.yaml")

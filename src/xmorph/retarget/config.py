@@ -187,6 +187,9 @@ def build_config(data: dict[str, Any] | None = None, *, task: str = "", profile:
     if cfg.loss.contact_gate not in CONTACT_GATES:
         raise SpecError(file, "retarget.loss.contact_gate", f"unknown value {cfg.loss.contact_gate!r}",
                         f"valid: {', '.join(CONTACT_GATES)}")
+    if cfg.loss.swing_scale < 0:
+        raise SpecError(file, "retarget.loss.swing_scale", f"must be ≥ 0, got {cfg.loss.swing_scale}",
+                        "use the target/source leg-swing amplitude ratio, or 0 for the speed mapping's vmax ratio")
     return cfg
 
 
