@@ -175,6 +175,16 @@ def test_swing_clearance_costs_only_low_moving_feet():
     assert clear(e, height=0.05, sigma=0.05)[0] == pytest.approx(math.exp(-1.0), rel=1e-5)
 
 
+def test_contact_match_counts_feet_on_the_reference_schedule():
+    e = _fake_env(k=4)                                                 # reference: every foot down
+    match = T.REWARDS["contact_match"]
+    assert match(e).tolist() == [0.0, 0.0]                             # no foot touches
+    e.s.feet_contact[0] = True
+    e.s.feet_contact[1, 0] = True
+    e.refs["contact"][1, 1] = False                                    # world 1: the reference lifts foot 1
+    assert match(e).tolist() == pytest.approx([1.0, 0.5])              # feet 0 (down) and 1 (up) match, 2 and 3 not
+
+
 def test_adaptive_sampler_follows_failures():
     from xmorph.spec import load_robot
 

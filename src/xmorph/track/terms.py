@@ -269,6 +269,15 @@ def airborne(env) -> torch.Tensor:
 
 
 @reward
+def contact_match(env) -> torch.Tensor:
+    """Fraction of feet whose contact state (sensor, 0/1) equals the reference's (foot point under the library's
+    ``contact_height``): a foot the reference lifts must leave the floor, one it plants must touch it — the
+    reference's contact schedule, which the imitation kernels leave to a few centimetres of foot height. Table 13
+    has no such term and no recipe uses it."""
+    return (env.s.feet_contact == env.ref("contact")).float().mean(-1)
+
+
+@reward
 def undesired_contacts(env) -> torch.Tensor:
     """Number of undesired-contact bodies touching something."""
     return env.s.bad_contact.float().sum(-1)
