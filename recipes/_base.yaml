@@ -14,6 +14,9 @@ correct:                         # paper Table 9 (xmorph.correct.config) plus th
     smooth_joint_acc: 0.15       # 3 × Table 9: keeps the joint-acc. bar when the retargeter steps at the human's pace
   contact: {contact_speed: 0.1, own_contact: true}
 causal: {}                       # paper Table 7 (xmorph.causal.config)
+ablation:                        # `xmorph run R --stages ablation` only: the paper's Table 2 ablation (docs/tracking.md)
+  seeds: [1, 2, 3]               # a pair of teachers (raw / corrected references) per PPO seed: one pair moves ±20 %
+  iterations: 0                  # PPO iterations per teacher (0: track.ppo.iterations); no wall-time limit
 profiles:
   smoke:                         # every stage tiny (a minute on a 2-core CPU): proves the stages connect (tests, docs)
     library: {source_minutes: 1.0, target_minutes: 1.0}
@@ -26,6 +29,7 @@ profiles:
       train: {epochs: 2, max_frames: 240, threads: 1}
     causal:
       train: {steps: 40, batch_size: 32, val_every: 20, ckpt_every: 20, threads: 1}
+    ablation: {seeds: [1], iterations: 2}
   demo:                          # the embedded default (`make demo`): the quick presets, sized to ≤ 20 min in all
     extends: quick
     library: {source_minutes: 6.0, target_minutes: 6.0}
@@ -42,3 +46,4 @@ profiles:
       train: {threads: 1}
     causal:
       train: {steps: 1500, threads: 1}
+    ablation: {iterations: 600, workers: 2}   # ≈ 25 min per pair with both cores

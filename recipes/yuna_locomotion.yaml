@@ -89,3 +89,4 @@ profiles:
       # Table 13 joint_acc/torque/slip penalties outweigh the imitation terms (reward/step < 0: falling pays)
       ppo: {hidden: [256, 128], iterations: 700, time_limit_s: 1320, threads: 1, init_std: 0.2}
       prior: {iterations: 180}
+    ablation: {iterations: 450}  # ≈ 22 min per Yuna pair on 2 cores (a Yuna iteration costs more than a Go2 one)

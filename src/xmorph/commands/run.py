@@ -26,13 +26,14 @@ def cmd_run(args) -> int:
 
 
 def register(sub) -> None:
-    from xmorph.pipeline.stages import stage_names
+    from xmorph.pipeline.stages import STAGES
 
     p = sub.add_parser("run", help="run a recipe's pipeline (cached by stage; a killed run resumes)")
     p.add_argument("recipe", help="recipe name or YAML path")
     p.add_argument("--profile", help="e.g. quick | full | demo (from the recipe's profiles)")
     p.add_argument("--out", help="run directory (default runs/<recipe>-<profile>)")
-    p.add_argument("--stages", help=f"comma-separated subset of: {', '.join(stage_names())}")
+    p.add_argument("--stages", help=f"comma-separated subset of: {', '.join(s.name for s in STAGES if not s.optional)}; "
+                   f"only when named: {', '.join(s.name for s in STAGES if s.optional)}")
     p.add_argument("--from", dest="from_stage", help="re-run this stage afresh and everything after it")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_run)

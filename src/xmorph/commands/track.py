@@ -140,7 +140,8 @@ def add_eval_tracker(eval_subparsers) -> None:
                    help="cut every clip into episodes of this many seconds (e.g. 10), each started from its reference")
     p.add_argument("--skip-start", type=float, default=0.0, help="seconds left out at the start of each clip")
     p.add_argument("--skip-end", type=float, default=0.0, help="seconds left out at the end of each clip")
-    p.add_argument("--recipe", default=None, help="for a teacher run: the recipe it was trained with")
+    p.add_argument("--recipe", default=None, help="for a teacher run: evaluate it in this recipe's env "
+                   "instead of the config its checkpoint holds (older teacher checkpoints: required)")
     p.add_argument("--profile", default=None)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true")

@@ -16,6 +16,7 @@ import numpy as np
 
 from xmorph.downstream import PRIORS
 from xmorph.errors import XMorphError
+from xmorph.metrics.stats import mean_ci
 
 TRAINING_CURVES = ("success_rate", "task_reward_per_step")
 
@@ -34,18 +35,6 @@ def load_runs(root: str | Path) -> dict[str, list[dict]]:
         raise XMorphError(f"{root}: no runs (<prior>/seed<k>/run.json) — train them with "
                           "`xmorph train task --recipe R --prior none action --seeds 3 --out DIR`")
     return out
-
-
-def mean_ci(values) -> tuple[float, float]:
-    """(mean, half-width of the 95 % Student-t interval); half-width NaN for fewer than two values."""
-    from scipy import stats
-
-    v = np.asarray([x for x in values if x is not None and not math.isnan(x)], dtype=float)
-    if len(v) == 0:
-        return math.nan, math.nan
-    if len(v) == 1:
-        return float(v[0]), math.nan
-    return float(v.mean()), float(stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / math.sqrt(len(v)))
 
 
 def first_success(history: list[dict], unassisted: bool = False) -> float:

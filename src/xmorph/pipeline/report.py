@@ -12,6 +12,7 @@ are removed. A medium that cannot be built is named in the report with the reaso
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 from xmorph.spec.yaml_io import write_text_atomic
@@ -40,6 +41,24 @@ TABLE1 = [("root_speed_p95", "Root speed p95 (m/s)"), ("foot_slip", "Foot slip (
 
 TABLE2 = [("joint_mae", "Joint MAE (deg)"), ("root_vel_rmse", "Root vel. RMSE (m/s)"), ("yaw_rate_rmse", "Yaw-rate RMSE (rad/s)"),
           ("base_height_std", "Base height std (cm)"), ("foot_slip", "Foot slip (cm/s)"), ("fall_rate", "Falls (fraction)")]
+
+
+def ablation_table(pooled: dict) -> list[str]:
+    """Markdown rows of the pooled reference ablation (:func:`xmorph.track.ablation.pool_pairs`)."""
+    rows = ["| metric | uncorrected-trained | corrected-trained | improvement | per pair (mean ± 95 %) | paper | goal |",
+            "|---|---|---|---|---|---|---|"]
+    for key, label in TABLE2:
+        if key not in pooled["table"]:
+            continue
+        r = pooled["table"][key]
+        half = f" ± {r['per_pair_ci95_pct']:.1f}" if math.isfinite(r["per_pair_ci95_pct"]) else ""
+        pair = f"{r['per_pair_mean_pct']:+.1f}{half} %"
+        goal = ("met" if r["goal_met"] else "not met") if "goal_met" in r else ""
+        rows.append(f"| {label} | {_fmt(r['uncorrected'])} | {_fmt(r['corrected'])} | {r['improvement_pct']:+.1f} % | "
+                    f"{pair} | {r['paper_improvement_pct']:+.1f} % | {goal} |")
+    falls = pooled["falls"]
+    rows.append(f"| Falls (of {pooled['episodes']}) | {falls['uncorrected']} | {falls['corrected']} | | | | |")
+    return rows
 
 
 def _fmt(value) -> str:
@@ -175,6 +194,11 @@ def write_report(report: dict, out: Path, media: bool = True) -> None:
         for key, label in TABLE2:
             lines.append(f"| {label} | {_fmt(tracking['tracking'].get(key))} |"
                          + (f" {_fmt(randomised.get(key))} |" if randomised else ""))
+    ablation = report["stages"].get("ablation", {}).get("figures", {})
+    if ablation:
+        lines += ["", f"## Reference ablation (paper Table 2 layout): teachers, seeds {ablation['seeds']}, on "
+                  f"{ablation['refs']}", ""]
+        lines += ablation_table(ablation)
     if media:
         lines += _media_lines(report, out)
     write_text_atomic(out / "report.md", "\n".join(lines) + "\n")

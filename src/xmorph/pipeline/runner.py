@@ -37,12 +37,13 @@ def stage_hash(recipe: Recipe, stage: Stage, upstream: dict[str, str]) -> str:
 
 
 def plan(selected: list[str] | None, from_stage: str | None) -> list[str]:
-    """The stage names to run, in pipeline order."""
+    """The stage names to run, in pipeline order; an optional stage only when ``selected`` names it."""
     names = stage_names()
     if selected:
         for name in selected:
             get_stage(name)
         return [n for n in names if n in selected]
+    names = [n for n in names if not get_stage(n).optional or n == from_stage]
     if from_stage:
         get_stage(from_stage)
         return names[names.index(from_stage):]

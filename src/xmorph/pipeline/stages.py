@@ -41,6 +41,7 @@ class Stage:
     needs: tuple[str, ...] = ()
     sections: tuple[str, ...] = field(default=())  # recipe sections whose contents key the cache
     help: str = ""
+    optional: bool = False  # runs only when named in ``--stages`` (hours of training beyond the default pipeline)
 
 
 SPLIT = "split.json"  # written by the library stage: {"train": [source clip names], "held_out": [...]}
@@ -221,6 +222,19 @@ def run_evaluate(ctx: StageContext) -> dict:
     return {"held_out_clips": held, "reference_raw": raw, "reference_corrected": corrected}
 
 
+def run_ablation(ctx: StageContext) -> dict:
+    """The paper's ablation (Table 2): per seed of the ``ablation`` section, a teacher trained on the raw and one
+    on the corrected references of the training clips, both run on the held-out corrected references."""
+    from xmorph.track.ablation import run_ablation as ablate
+
+    train, refs = _split(ctx, "train"), ctx.out / "held_out_refs"
+    if not refs.is_dir():
+        _save_all(_clips(ctx.inputs["correct"] / "corrected", _held_out(ctx)), refs)
+    clips = {"uncorrected": [ctx.inputs["retarget"] / "raw" / f"{n}.npz" for n in train],
+             "corrected": [ctx.inputs["correct"] / "corrected" / f"{n}.npz" for n in train]}
+    return ablate(ctx.config("track"), clips, refs, ctx.out, ctx.config("ablation"), progress=ctx.progress)
+
+
 STAGES: list[Stage] = [
     Stage("library", run_library, (), ("library",), "synthesized source/target motion libraries"),
     Stage("retarget_train", run_retarget_train, ("library",), ("retarget",), "train the offline retargeter"),
@@ -234,6 +248,8 @@ STAGES: list[Stage] = [
     Stage("evaluate", run_evaluate, ("library", "retarget", "correct"), ("metrics",), "reference metrics, raw vs corrected"),
     Stage("evaluate_tracker", run_evaluate_tracker, ("library", "correct", "track_student"), ("metrics",),
           "tracking metrics of the student (Table 2)"),
+    Stage("ablation", run_ablation, ("library", "retarget", "correct"), ("track", "ablation"),
+          "teachers on raw vs corrected references, per seed (paper Table 2 ablation)", optional=True),
 ]
 
 

@@ -43,6 +43,7 @@ STAGES: dict[str, str] = {
     "correct": "xmorph.correct.config:CorrectConfig.from_mapping",
     "causal": "xmorph.causal.config:CausalConfig.from_mapping",
     "downstream": "xmorph.downstream.config:DownstreamCfg.from_mapping",
+    "ablation": "xmorph.track.ablation:AblationConfig.from_mapping",
 }
 
 

@@ -10,8 +10,9 @@ it survived. Pooled values are frame-weighted over clips (RMSEs: root of the fra
 is at least half as long), each its own episode (``clip@start_s``): long clips become the issue's "10 s
 episodes", and a fall ends only its window.
 
-Policies: a student run (``--stage student``; its checkpoint holds the config) or a teacher run (needs
-the recipe it was trained with; any clips: its privileged ``motion_id`` is a per-clip descriptor).
+Policies: a student run (``--stage student``) or a teacher run; both checkpoints hold the config they were
+trained with (older teacher checkpoints only their recipe's path: give ``recipe`` and ``profile``). A teacher
+runs on any clips: its privileged ``motion_id`` is a per-clip descriptor.
 """
 
 from __future__ import annotations
@@ -82,15 +83,21 @@ def load_policy(run: str | Path, recipe: str | None = None, profile: str | None 
     if "actor" not in state:
         raise XMorphError(f"{ckpt}: neither a student nor a teacher checkpoint")
     from xmorph.track.config import load_track_config
+    from xmorph.track.student import _upgrade
 
     trained_with = state.get("recipe")
+    stored = _upgrade(state["cfg"]) if "cfg" in state else None      # newer teacher checkpoints hold their config
+    if not recipe and stored is not None:
+        return Policy("teacher", stored, str(run), None, None)       # net bound to the env in evaluate()
     recipe = recipe or trained_with
     if not recipe:
         raise XMorphError(f"{ckpt} is a teacher checkpoint: give --recipe (and --profile) it was trained with")
     cfg = load_track_config(recipe, profile=profile)
-    if trained_with and str(recipe) != str(trained_with) and Path(trained_with).is_file():
+    if stored is not None:
+        _warn_physics_change(ckpt, stored.env, trained_with, cfg.env, recipe)
+    elif trained_with and str(recipe) != str(trained_with) and Path(trained_with).is_file():
         _warn_physics_change(ckpt, load_track_config(trained_with, profile=profile).env, trained_with, cfg.env, recipe)
-    return Policy("teacher", cfg, str(run), None, None)  # net bound to the env in evaluate()
+    return Policy("teacher", cfg, str(run), None, None)
 
 
 PHYSICS_KEYS = ("kp", "kd", "joint_damping", "action_clip", "contact_threshold")

@@ -258,7 +258,7 @@ def _stats(data, it, env, elapsed, losses) -> dict:
 def _save(path, it, actor, critic, optim, env, cfg) -> None:
     tmp = Path(str(path) + ".tmp")
     torch.save({"iteration": it, "actor": actor.state_dict(), "critic": critic.state_dict(), "optim": optim.state_dict(),
-                "env": env.base_env.extra_state(), "robot": cfg.robot, "recipe": cfg.file}, tmp)
+                "env": env.base_env.extra_state(), "robot": cfg.robot, "recipe": cfg.file, "cfg": cfg}, tmp)
     tmp.replace(path)
 
 

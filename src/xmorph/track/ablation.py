@@ -1,0 +1,152 @@
+"""The paper's reference ablation (§4, Table 2): trackers trained on uncorrected vs corrected references.
+
+Per seed S, two privileged teachers with the same recipe, seed and PPO iteration budget — no wall-time limit,
+so a loaded machine cannot give one side more training: ``seed<S>/uncorrected`` learns the raw references of
+the training clips, ``seed<S>/corrected`` the same clips corrected. Both run on one held-out reference stream
+(:func:`xmorph.track.evaluate.compare_trackers`, written to ``seed<S>/compare.json``) and :func:`pool_pairs`
+pools the pairs into ``ablation.json``. A killed run resumes: finished teachers and comparisons are kept,
+an unfinished teacher continues from its checkpoint.
+
+One seed pair says little: PPO seeds alone move these metrics by ±20 % (NOTES.md, "Tracking"), so the
+pooled table gives the per-pair improvements and their 95 % t-interval beside the improvement of the means.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from multiprocessing import get_context
+from pathlib import Path
+
+from xmorph.errors import SpecError
+from xmorph.spec.config import apply_mapping
+from xmorph.spec.yaml_io import write_text_atomic
+from xmorph.track.evaluate import GOAL_KEYS, PAPER_TABLE2, TABLE2, compare_trackers
+
+SIDES = ("uncorrected", "corrected")
+SUMMARY = "summary.json"     # in a teacher's folder once it finished its iterations
+COMPARE = "compare.json"     # in seed<S>/ once the pair was evaluated
+RESULT = "ablation.json"
+
+
+@dataclass
+class AblationConfig:
+    """The ``ablation:`` section of a recipe: which seed pairs to train and how to run them."""
+
+    seeds: list = field(default_factory=lambda: [1])   # one pair of teachers per PPO seed
+    iterations: int = 0            # PPO iterations per teacher (0: the recipe's track.ppo.iterations)
+    workers: int = 1               # teachers trained at once, one process each (≤ the machine's cores)
+    window_s: float = 0.0          # evaluation episodes of this length (0: whole clips)
+    randomise: bool = False        # evaluate with the recipe's domain randomisation on
+
+    @classmethod
+    def from_mapping(cls, mapping, file: str = "<recipe>", key: str = "ablation") -> "AblationConfig":
+        return apply_mapping(cls(), mapping, file, key).check(file, key)
+
+    def check(self, file: str, key: str = "ablation") -> "AblationConfig":
+        if not self.seeds or not all(isinstance(s, int) and not isinstance(s, bool) for s in self.seeds):
+            raise SpecError(file, f"{key}.seeds", f"expected a non-empty list of integer seeds, got {self.seeds!r}",
+                            "e.g. seeds: [1, 2, 3]")
+        if len(set(self.seeds)) != len(self.seeds):
+            raise SpecError(file, f"{key}.seeds", f"seeds repeat: {self.seeds}", "list each seed once")
+        if self.iterations < 0 or self.workers < 1 or self.window_s < 0:
+            raise SpecError(file, key, f"iterations {self.iterations}, workers {self.workers}, window_s "
+                            f"{self.window_s}: need iterations ≥ 0, workers ≥ 1, window_s ≥ 0",
+                            "e.g. ablation: {seeds: [1, 2, 3], iterations: 600, workers: 2}")
+        return self
+
+
+def side_config(track_cfg, seed: int, iterations: int):
+    """``track_cfg`` with PPO seed ``seed``, ``iterations`` iterations (0: unchanged) and no wall-time limit."""
+    cfg = copy.deepcopy(track_cfg)
+    cfg.ppo.seed = seed
+    cfg.ppo.iterations = iterations or cfg.ppo.iterations
+    cfg.ppo.time_limit_s = 0.0
+    return cfg
+
+
+def train_side(cfg, clip_files: list[str], out: str, progress: bool = True) -> dict:
+    """Train (or finish) one teacher on ``clip_files``; writes ``out/summary.json`` when done. Top-level so
+    that worker processes can run it."""
+    from xmorph.motion.clip import MotionClip
+    from xmorph.track.ppo import train_teacher
+
+    summary = train_teacher(cfg, out, resume=True, clips=[MotionClip.load(f) for f in clip_files], progress=progress)
+    record = {k: v for k, v in summary.items() if isinstance(v, (int, float, str))}
+    write_text_atomic(Path(out) / SUMMARY, json.dumps(record, indent=1))
+    return record
+
+
+def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path, out: Path, cfg: AblationConfig,
+                 progress: bool = True, log=print) -> dict:
+    """Train the seed pairs that are not done, evaluate the pairs not yet compared, pool them.
+
+    Args:
+        track_cfg: the recipe's :class:`~xmorph.track.config.TrackConfig`.
+        train_clips: ``{"uncorrected": [npz paths], "corrected": [npz paths]}``, the same clips on both sides.
+        held_refs: the folder of reference clips both teachers are evaluated on (each in the env of the
+            config its checkpoint holds).
+    Returns the pooled result (:func:`pool_pairs`), also written to ``out/ablation.json``.
+    """
+    out = Path(out)
+    jobs = [(side_config(track_cfg, s, cfg.iterations), [str(p) for p in train_clips[side]],
+             str(out / f"seed{s}" / side)) for s in cfg.seeds for side in SIDES
+            if not (out / f"seed{s}" / side / SUMMARY).is_file()]
+    if jobs:
+        log(f"ablation: training {len(jobs)} teacher(s), {cfg.workers} at a time")
+    if cfg.workers == 1:
+        for job in jobs:
+            train_side(*job, progress=progress)
+    elif jobs:
+        with ProcessPoolExecutor(max_workers=cfg.workers, mp_context=get_context("spawn")) as pool:
+            for job, done in zip(jobs, pool.map(train_side, *zip(*jobs), [progress] * len(jobs))):
+                log(f"ablation: {job[2]} done, {done.get('iterations')} iterations")
+    pairs = {}
+    for s in cfg.seeds:
+        path = out / f"seed{s}" / COMPARE
+        if not path.is_file():
+            result = compare_trackers(out / f"seed{s}" / "uncorrected", out / f"seed{s}" / "corrected", held_refs,
+                                      randomise=cfg.randomise, window_s=cfg.window_s)
+            write_text_atomic(path, json.dumps(result, indent=1, default=float))
+        pairs[s] = json.loads(path.read_text())
+    pooled = pool_pairs(pairs)
+    write_text_atomic(out / RESULT, json.dumps(pooled, indent=1, default=float))
+    return pooled
+
+
+def pool_pairs(pairs: dict) -> dict:
+    """Pool seed pairs of :func:`compare_trackers` results (``{seed: result}``).
+
+    Per Table 2 metric: each side's mean over the pairs, the relative improvement of those means
+    ((A − B) / A, %), each pair's own improvement and their mean with its 95 % t-interval half-width;
+    ``goal_met`` (joint MAE, yaw rate, foot slip) compares the improvement of the means with the paper's.
+    Falls and clips are summed over the pairs."""
+    from xmorph.metrics.stats import mean_ci
+
+    if not pairs:
+        raise ValueError("pool_pairs: no pair to pool")
+    table = {}
+    for k in TABLE2:
+        a = [p["table"][k]["uncorrected"] for p in pairs.values()]
+        b = [p["table"][k]["corrected"] for p in pairs.values()]
+        ma, mb = mean_ci(a)[0], mean_ci(b)[0]
+        rel = 100.0 * (ma - mb) / ma if ma and math.isfinite(ma) and math.isfinite(mb) else math.nan
+        per_pair = [p["table"][k]["improvement_pct"] for p in pairs.values()]
+        mean_pair, half = mean_ci(per_pair)
+        pu, pc, pr = PAPER_TABLE2[k]
+        table[k] = {"uncorrected": ma, "corrected": mb, "improvement_pct": rel, "per_pair_pct": per_pair,
+                    "per_pair_mean_pct": mean_pair, "per_pair_ci95_pct": half, "paper_uncorrected": pu,
+                    "paper_corrected": pc, "paper_improvement_pct": pr,
+                    "better_than_paper_corrected": bool(math.isfinite(mb) and mb < pc),
+                    **({"goal_met": bool(math.isfinite(rel) and rel >= pr)} if k in GOAL_KEYS else {})}
+    first = next(iter(pairs.values()))
+    falls = {side: sum(p["falls"][side] for p in pairs.values()) for side in SIDES}
+    clips = sum(p[SIDES[0]]["pooled"]["clips"] for p in pairs.values())
+    return {"robot": first["robot"], "refs": first["refs"], "randomise": first["randomise"],
+            "seeds": [int(s) for s in pairs], "table": table, "falls": falls, "episodes": clips}
+
+
+__all__ = ["AblationConfig", "SIDES", "pool_pairs", "run_ablation", "side_config", "train_side"]

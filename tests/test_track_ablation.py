@@ -1,0 +1,138 @@
+"""The reference ablation (paper Table 2): seed pairs of teachers on raw vs corrected references, pooled."""
+
+import json
+import math
+
+import pytest
+import yaml
+
+from xmorph.errors import SpecError
+from xmorph.track.ablation import AblationConfig, pool_pairs, run_ablation, side_config
+from xmorph.track.evaluate import TABLE2
+
+TINY = {"env": {"num_envs": 4, "threads": 1},
+        "ppo": {"steps_per_env": 4, "hidden": [16, 16], "epochs": 1, "minibatches": 1, "save_every": 1,
+                "time_limit_s": 600.0, "iterations": 50}}
+
+
+def _pair(a: dict, b: dict, falls=(0, 0), clips=3) -> dict:
+    """A compare_trackers result with the given per-side metrics (only what pool_pairs reads)."""
+    table = {k: {"uncorrected": a[k], "corrected": b[k], "improvement_pct": 100 * (a[k] - b[k]) / a[k]} for k in TABLE2}
+    return {"robot": "go2", "refs": "held", "randomise": False, "table": table,
+            "falls": {"uncorrected": falls[0], "corrected": falls[1]}, "uncorrected": {"pooled": {"clips": clips}}}
+
+
+def test_pool_pairs_means_per_side_and_per_pair_interval():
+    one = dict.fromkeys(TABLE2, 10.0)
+    pairs = {1: _pair(one, dict.fromkeys(TABLE2, 8.0), falls=(2, 1)),      # pair improvements 20 % and -10 %
+             2: _pair(dict.fromkeys(TABLE2, 20.0), dict.fromkeys(TABLE2, 22.0), falls=(0, 3))}
+    pooled = pool_pairs(pairs)
+    row = pooled["table"]["joint_mae"]
+    assert row["uncorrected"] == pytest.approx(15.0) and row["corrected"] == pytest.approx(15.0)
+    assert row["improvement_pct"] == pytest.approx(0.0), "the improvement of the means, not the mean improvement"
+    assert row["per_pair_pct"] == pytest.approx([20.0, -10.0]) and row["per_pair_mean_pct"] == pytest.approx(5.0)
+    assert row["per_pair_ci95_pct"] == pytest.approx(12.706 * 15.0, rel=1e-3)
+    assert row["goal_met"] is False and "goal_met" not in pooled["table"]["root_vel_rmse"]
+    assert pooled["falls"] == {"uncorrected": 2, "corrected": 4} and pooled["episodes"] == 6 and pooled["seeds"] == [1, 2]
+    single = pool_pairs({1: pairs[1]})["table"]["foot_slip"]
+    assert single["improvement_pct"] == pytest.approx(20.0) and single["goal_met"] is True
+    assert math.isnan(single["per_pair_ci95_pct"]), "one pair has no interval"
+
+
+def test_ablation_config_errors_name_the_key():
+    assert AblationConfig.from_mapping({"seeds": [1, 2], "iterations": 600}).seeds == [1, 2]
+    for bad, key in (({"seeds": []}, "ablation.seeds"), ({"seeds": [1, 1]}, "ablation.seeds"),
+                     ({"seeds": ["a"]}, "ablation.seeds"), ({"workers": 0}, "ablation"), ({"seed": [1]}, "ablation.seed")):
+        with pytest.raises(SpecError, match=key):
+            AblationConfig.from_mapping(bad, "r.yaml")
+
+
+def test_side_config_fixes_seed_and_budget_and_drops_the_time_limit():
+    from xmorph.track.config import load_track_config
+
+    cfg = load_track_config("recipes/go2_locomotion.yaml", profile="quick")
+    side = side_config(cfg, 3, 40)
+    assert (side.ppo.seed, side.ppo.iterations, side.ppo.time_limit_s) == (3, 40, 0.0)
+    assert cfg.ppo.time_limit_s > 0 and cfg.ppo.seed != 3, "the recipe's config is left alone"
+    assert side_config(cfg, 3, 0).ppo.iterations == cfg.ppo.iterations
+    assert side.plugins == cfg.plugins
+
+
+def test_optional_stage_runs_only_when_named():
+    from xmorph.pipeline import runner
+
+    assert "ablation" not in runner.plan(None, None) and "ablation" not in runner.plan(None, "track_teacher")
+    assert runner.plan(["ablation"], None) == ["ablation"]
+
+
+def _inputs(tmp_path):
+    """Two training folders with the same clip names (other motion) and a held-out folder."""
+    from xmorph.spec import load_robot
+    from xmorph.track.reference import synthetic_clip
+
+    spec = load_robot("go2")
+    clips = {}
+    for side, seed in (("uncorrected", 1), ("corrected", 2)):
+        folder = tmp_path / side
+        folder.mkdir()
+        for kind in ("walk", "trot"):
+            synthetic_clip(spec, kind, seconds=1.5, fps=50.0, seed=seed, name=kind).save(folder / f"{kind}.npz")
+        clips[side] = sorted(folder.glob("*.npz"))
+    held = tmp_path / "held"
+    held.mkdir()
+    synthetic_clip(spec, "turn", seconds=1.0, fps=50.0, seed=7, name="turn").save(held / "turn.npz")
+    return clips, held
+
+
+def test_run_ablation_trains_pairs_compares_and_resumes(tmp_path, one_thread):
+    from xmorph.track.config import load_track_config
+
+    clips, held = _inputs(tmp_path)
+    cfg = load_track_config("recipes/go2_locomotion.yaml", overrides=TINY)
+    ablation = AblationConfig(seeds=[4], iterations=2)
+    out = tmp_path / "abl"
+    pooled = run_ablation(cfg, clips, held, out, ablation, progress=False, log=lambda *_: None)
+    for side in ("uncorrected", "corrected"):
+        summary = json.loads((out / "seed4" / side / "summary.json").read_text())
+        assert summary["iterations"] == 2, "the ablation's budget, not the recipe's 50 iterations"
+    assert pooled["seeds"] == [4] and pooled["episodes"] == 1
+    compare = json.loads((out / "seed4" / "compare.json").read_text())
+    assert compare["uncorrected"]["policy"].endswith("uncorrected") and compare["corrected"]["policy"].endswith("corrected")
+    assert pooled["table"]["joint_mae"]["uncorrected"] == compare["table"]["joint_mae"]["uncorrected"] > 0
+    stamp = (out / "seed4" / "corrected" / "checkpoint.pt").stat().st_mtime_ns
+    again = run_ablation(cfg, clips, held, out, ablation, progress=False, log=lambda *_: None)
+    assert (out / "seed4" / "corrected" / "checkpoint.pt").stat().st_mtime_ns == stamp, "done teachers are kept"
+    assert json.dumps(again, indent=1, default=float) == (out / "ablation.json").read_text()   # NaN ≠ NaN as dicts
+
+
+@pytest.mark.skipif(not __import__("os").environ.get("XMORPH_SLOW"), reason="spawned workers: ~40 s; XMORPH_SLOW=1")
+def test_run_ablation_with_two_worker_processes(tmp_path):
+    from xmorph.track.config import load_track_config
+
+    clips, held = _inputs(tmp_path)
+    cfg = load_track_config("recipes/go2_locomotion.yaml", overrides=TINY)
+    pooled = run_ablation(cfg, clips, held, tmp_path / "abl", AblationConfig(seeds=[1, 2], iterations=1, workers=2),
+                          progress=False, log=lambda *_: None)
+    assert pooled["seeds"] == [1, 2] and len(pooled["table"]["joint_mae"]["per_pair_pct"]) == 2
+    assert math.isfinite(pooled["table"]["joint_mae"]["per_pair_ci95_pct"])
+
+
+def test_recipe_ablation_section_is_validated(tmp_path):
+    from xmorph.spec.recipe import load_recipe
+
+    recipe = tmp_path / "r.yaml"
+    recipe.write_text(yaml.safe_dump({"name": "r", "task": "go2_locomotion", "ablation": {"seeds": [1, 1]}}))
+    with pytest.raises(SpecError, match="ablation.seeds"):
+        load_recipe(recipe)
+
+
+def test_report_renders_the_pooled_table(tmp_path):
+    from xmorph.pipeline.report import write_report
+
+    pooled = pool_pairs({1: _pair(dict.fromkeys(TABLE2, 10.0), dict.fromkeys(TABLE2, 7.0), falls=(3, 1))})
+    report = {"recipe": "r", "task": "go2_locomotion", "profile": "quick", "out": str(tmp_path), "dirs": {},
+              "stages": {"ablation": {"seconds": 1.0, "figures": pooled}}}
+    write_report(report, tmp_path, media=False)
+    text = (tmp_path / "report.md").read_text()
+    assert "## Reference ablation" in text and "| Joint MAE (deg) | 10 | 7 | +30.0 % | +30.0 % | +17.4 % | met |" in text
+    assert "| Falls (of 3) | 3 | 1 |" in text
