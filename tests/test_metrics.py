@@ -169,6 +169,13 @@ def test_tracking_base_height(go2):
     assert m["base_height_std"] == pytest.approx(1.0 / math.sqrt(2), rel=1e-6)
 
 
+def test_tracking_near_ground_share(go2):
+    standing, hovering = make_clip(go2), make_clip(go2, lift=0.05)        # feet on the floor / 5 cm up
+    m = tracking_metrics(hovering, standing, go2)
+    assert m["near_ground_share"] == pytest.approx(1.0) and m["ref_near_ground_share"] == pytest.approx(0.0)
+    assert tracking_metrics(standing, hovering, go2)["near_ground_share"] == pytest.approx(0.0)
+
+
 def test_tracking_root_velocity_in_heading_frame(go2):
     # Both walk forward at 1 m/s along their own heading: the same local velocity whatever the headings.
     ref = make_clip(go2, velocity=(1.0, 0, 0), yaw=0.0)

@@ -94,8 +94,11 @@ def cmd_eval_tracker(args) -> int:
                   recipe=args.recipe, profile=args.profile)
     if args.compare:
         result = compare_trackers(args.compare[0], args.compare[1], args.refs, **common)
+        near = [result[side]["pooled"]["near_ground_share"] for side in ("uncorrected", "corrected")]
         table = Table(title=f"Table 2 layout: {result['robot']}, {result['refs']}, DR {'on' if args.randomise else 'off'}, "
-                            f"falls {result['falls']['uncorrected']} / {result['falls']['corrected']}")
+                            f"falls {result['falls']['uncorrected']} / {result['falls']['corrected']}, feet near the "
+                            f"ground {_fmt(near[0], 2)} / {_fmt(near[1], 2)} (reference "
+                            f"{_fmt(result['corrected']['pooled']['ref_near_ground_share'], 2)})")
         table.add_column("Tracker reference")
         for k in TABLE2:
             table.add_column(f"{TABLE2_NAMES[k]} ({TRACKING_UNITS[k]})", justify="right")
@@ -111,7 +114,8 @@ def cmd_eval_tracker(args) -> int:
     result = evaluate_tracker(args.policy, args.refs, video=args.video, **common)
     table = Table(title=f"{result['kind']} {result['policy']} on {result['refs']} ({result['robot']}), "
                         f"DR {'on' if args.randomise else 'off'}, λ = 0: falls {result['pooled']['falls']}"
-                        f"/{result['pooled']['clips']}")
+                        f"/{result['pooled']['clips']}, feet near the ground {_fmt(result['pooled']['near_ground_share'], 2)}"
+                        f" (reference {_fmt(result['pooled']['ref_near_ground_share'], 2)})")
     table.add_column("clip")
     for k in TABLE2:
         table.add_column(f"{TABLE2_NAMES[k]} ({TRACKING_UNITS[k]})", justify="right")

@@ -10,8 +10,11 @@ Over the measured window W (the clip minus ``skip_start_s`` and ``skip_end_s``):
     base_height_std     population std over W of the base height error z_exe − z_ref          cm
     foot_slip           mean horizontal speed of the executed clip's near-ground feet         cm/s
 
-Extra keys: ``base_height_err_mean`` (cm; the constant part the std leaves out) and
-``base_height_std_executed`` (cm; std of the executed base height itself).
+Extra keys: ``base_height_err_mean`` (cm; the constant part the std leaves out),
+``base_height_std_executed`` (cm; std of the executed base height itself), and ``near_ground_share`` /
+``ref_near_ground_share``: the fraction of the executed / reference foot samples under the near-ground gate
+that ``foot_slip`` counts. A tracker that drags its feet scores every swing as slip; these two say whether it
+does (a stepping reference keeps its feet near the ground about 60–80 % of the time).
 """
 
 from __future__ import annotations
@@ -74,6 +77,7 @@ def tracking_metrics(reference: MotionClip, executed: MotionClip, spec,
     height_error = executed_height - reference.root_pos.double()[w, 2]                       # [W] m
     feet = foot_track(executed, spec, params)
     near_ground_speed = feet.speed[w][feet.near_ground[w]]                                   # m/s
+    reference_near_ground = foot_track(reference, spec, params).near_ground[w]               # [W, K] bool
 
     cm = 100.0
     return {
@@ -84,6 +88,8 @@ def tracking_metrics(reference: MotionClip, executed: MotionClip, spec,
         "foot_slip": cm * mean(near_ground_speed.numpy().astype(np.float64)),
         "base_height_err_mean": cm * float(height_error.mean()),
         "base_height_std_executed": cm * float(executed_height.std(correction=0)),
+        "near_ground_share": float(feet.near_ground[w].double().mean()),
+        "ref_near_ground_share": float(reference_near_ground.double().mean()),
         "frames": w.stop - w.start,
     }
 

@@ -58,6 +58,10 @@ def ablation_table(pooled: dict) -> list[str]:
                     f"{pair} | {r['paper_improvement_pct']:+.1f} % | {goal} |")
     falls = pooled["falls"]
     rows.append(f"| Falls (of {pooled['episodes']}) | {falls['uncorrected']} | {falls['corrected']} | | | | |")
+    feet = pooled.get("near_ground_share")
+    if feet:
+        rows.append(f"| Feet near the ground (share; reference {_fmt(feet['reference'])}) | {_fmt(feet['uncorrected'])} | "
+                    f"{_fmt(feet['corrected'])} | | | | |")
     return rows
 
 
