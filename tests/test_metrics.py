@@ -176,6 +176,30 @@ def test_tracking_near_ground_share(go2):
     assert tracking_metrics(standing, hovering, go2)["near_ground_share"] == pytest.approx(0.0)
 
 
+
+def test_tracking_soft_contact_foot_slip(go2):
+    """The authors' weighting: exp(−(h/σ)²), h the foot point's height (2.2 cm for a planted Go2 foot)."""
+    moving = make_clip(go2, velocity=(0.5, 0.0, 0.0))                      # feet on the floor, sliding at 0.5 m/s
+    m = tracking_metrics(moving, moving, go2)
+    assert m["foot_slip_soft"] == pytest.approx(50.0, rel=1e-6) and m["foot_slip"] == pytest.approx(50.0, rel=1e-6)
+    still = make_clip(go2)
+    root = still.root_pos.numpy().copy()                                    # second half: 2 cm up, moving 0.5 m/s
+    half = np.arange(90) >= 45
+    root[:, 2] += 0.02 * half
+    root[:, 0] += 0.5 * np.where(half, np.arange(90) - 45, 0) / FPS
+    skim = MotionClip.from_arrays(still.joint_pos, root, still.root_quat, robot="go2", joint_names=go2.joint_names,
+                                  fps=FPS)
+    m = tracking_metrics(skim, skim, go2)
+    assert m["near_ground_share"] == pytest.approx(1.0), "the hard 2.5 cm gate counts the skimming feet fully"
+    w_low, w_high = math.exp(-(0.022 / 0.025) ** 2), math.exp(-(0.042 / 0.025) ** 2)
+    assert m["foot_slip_soft"] == pytest.approx(50 * w_high / (w_low + w_high), rel=0.1)
+    assert m["foot_slip_soft"] < m["foot_slip"] / 3, "the soft weight discounts feet a little off the floor"
+    from xmorph.metrics.params import MetricsError, TrackingMetricParams
+
+    with pytest.raises(MetricsError, match="soft_contact_sigma"):
+        TrackingMetricParams(soft_contact_sigma=0.0)
+
+
 def test_tracking_root_velocity_in_heading_frame(go2):
     # Both walk forward at 1 m/s along their own heading: the same local velocity whatever the headings.
     ref = make_clip(go2, velocity=(1.0, 0, 0), yaw=0.0)

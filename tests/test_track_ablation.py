@@ -20,8 +20,10 @@ def _pair(a: dict, b: dict, falls=(0, 0), clips=3, near=(0.9, 0.8)) -> dict:
     table = {k: {"uncorrected": a[k], "corrected": b[k], "improvement_pct": 100 * (a[k] - b[k]) / a[k]} for k in TABLE2}
     return {"robot": "go2", "refs": "held", "randomise": False, "table": table,
             "falls": {"uncorrected": falls[0], "corrected": falls[1]},
-            "uncorrected": {"pooled": {"clips": clips, "near_ground_share": near[0], "ref_near_ground_share": 0.6}},
-            "corrected": {"pooled": {"clips": clips, "near_ground_share": near[1], "ref_near_ground_share": 0.6}}}
+            "uncorrected": {"pooled": {"clips": clips, "near_ground_share": near[0], "ref_near_ground_share": 0.6,
+                                       "foot_slip_soft": 5.0}},
+            "corrected": {"pooled": {"clips": clips, "near_ground_share": near[1], "ref_near_ground_share": 0.6,
+                                     "foot_slip_soft": 4.0}}}
 
 
 def test_pool_pairs_means_per_side_and_per_pair_interval():
@@ -36,7 +38,8 @@ def test_pool_pairs_means_per_side_and_per_pair_interval():
     assert row["per_pair_ci95_pct"] == pytest.approx(12.706 * 15.0, rel=1e-3)
     assert row["goal_met"] is False and "goal_met" not in pooled["table"]["root_vel_rmse"]
     assert pooled["falls"] == {"uncorrected": 2, "corrected": 4} and pooled["episodes"] == 6 and pooled["seeds"] == [1, 2]
-    assert pooled["near_ground_share"] == pytest.approx({"uncorrected": 0.8, "corrected": 0.7, "reference": 0.6})
+    assert pooled["feet"]["near_ground_share"] == pytest.approx({"uncorrected": 0.8, "corrected": 0.7, "reference": 0.6})
+    assert pooled["feet"]["foot_slip_soft"] == pytest.approx({"uncorrected": 5.0, "corrected": 4.0})
     single = pool_pairs({1: pairs[1]})["table"]["foot_slip"]
     assert single["improvement_pct"] == pytest.approx(20.0) and single["goal_met"] is True
     assert math.isnan(single["per_pair_ci95_pct"]), "one pair has no interval"
@@ -140,3 +143,4 @@ def test_report_renders_the_pooled_table(tmp_path):
     assert "## Reference ablation" in text and "| Joint MAE (deg) | 10 | 7 | +30.0 % | +30.0 % | +17.4 % | met |" in text
     assert "| Falls (of 3) | 3 | 1 |" in text
     assert "| Feet near the ground (share; reference 0.6) | 0.9 | 0.8 |" in text
+    assert "| Foot slip, the authors' soft contact weight (cm/s) | 5 | 4 |" in text

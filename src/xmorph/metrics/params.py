@@ -69,8 +69,13 @@ class TrackingMetricParams(FootParams):
                "tracker's commanded-velocity reward)")
     skip_start_s: float = param(0.0, "seconds left out at the start (startup buffer), after differentiation")
     skip_end_s: float = param(0.0, "seconds left out at the end (shutdown buffer), after differentiation")
+    soft_contact_sigma: float = param(
+        0.025, "height scale σ (m) of foot_slip_soft's contact weight exp(−(h/σ)²), h the foot point's own height; "
+               "0.025 = the authors' Go2 ground_margin")
 
     def __post_init__(self):
         super().__post_init__()
         if self.skip_start_s < 0 or self.skip_end_s < 0:
             raise MetricsError(f"skip_start_s={self.skip_start_s} and skip_end_s={self.skip_end_s} must be ≥ 0 (s)")
+        if self.soft_contact_sigma <= 0:
+            raise MetricsError(f"soft_contact_sigma={self.soft_contact_sigma} must be > 0 (m)")

@@ -14,7 +14,10 @@ Extra keys: ``base_height_err_mean`` (cm; the constant part the std leaves out),
 ``base_height_std_executed`` (cm; std of the executed base height itself), and ``near_ground_share`` /
 ``ref_near_ground_share``: the fraction of the executed / reference foot samples under the near-ground gate
 that ``foot_slip`` counts. A tracker that drags its feet scores every swing as slip; these two say whether it
-does (a stepping reference keeps its feet near the ground about 60–80 % of the time).
+does (a stepping reference keeps its feet near the ground about 60–80 % of the time). ``foot_slip_soft``
+(cm/s): the executed feet's horizontal speed weighted by the paper authors' soft contact weight
+exp(−(h/σ)²) (their skating loss), h ≥ 0 the foot *point*'s height above the ground with no radius subtracted,
+σ = ``soft_contact_sigma``; a planted Go2 foot (point 2.2 cm up) weighs 0.46, one 1 cm higher 0.19.
 """
 
 from __future__ import annotations
@@ -24,13 +27,13 @@ import math
 import numpy as np
 import torch
 
-from xmorph.metrics.common import foot_track, local_root_velocity, mean, yaw_rate
+from xmorph.metrics.common import foot_track, local_root_velocity, mean, resolve_foot_offsets, yaw_rate
 from xmorph.metrics.params import MetricsError, TrackingMetricParams
 from xmorph.motion.clip import MotionClip
 
 TRACKING_UNITS = {
     "joint_mae": "deg", "root_vel_rmse": "m/s", "yaw_rate_rmse": "rad/s", "base_height_std": "cm", "foot_slip": "cm/s",
-    "base_height_err_mean": "cm", "base_height_std_executed": "cm",
+    "base_height_err_mean": "cm", "base_height_std_executed": "cm", "foot_slip_soft": "cm/s",
 }
 FPS_TOLERANCE = 1e-6
 
@@ -78,6 +81,8 @@ def tracking_metrics(reference: MotionClip, executed: MotionClip, spec,
     feet = foot_track(executed, spec, params)
     near_ground_speed = feet.speed[w][feet.near_ground[w]]                                   # m/s
     reference_near_ground = foot_track(reference, spec, params).near_ground[w]               # [W, K] bool
+    point_height = (feet.height + torch.as_tensor(resolve_foot_offsets(spec, params))).clamp(min=0.0)[w]
+    contact_weight = torch.exp(-(point_height / params.soft_contact_sigma) ** 2)           # [W, K]
 
     cm = 100.0
     return {
@@ -88,6 +93,7 @@ def tracking_metrics(reference: MotionClip, executed: MotionClip, spec,
         "foot_slip": cm * mean(near_ground_speed.numpy().astype(np.float64)),
         "base_height_err_mean": cm * float(height_error.mean()),
         "base_height_std_executed": cm * float(executed_height.std(correction=0)),
+        "foot_slip_soft": cm * float((contact_weight * feet.speed[w]).sum() / contact_weight.sum().clamp(min=1e-12)),
         "near_ground_share": float(feet.near_ground[w].double().mean()),
         "ref_near_ground_share": float(reference_near_ground.double().mean()),
         "frames": w.stop - w.start,

@@ -58,10 +58,12 @@ def ablation_table(pooled: dict) -> list[str]:
                     f"{pair} | {r['paper_improvement_pct']:+.1f} % | {goal} |")
     falls = pooled["falls"]
     rows.append(f"| Falls (of {pooled['episodes']}) | {falls['uncorrected']} | {falls['corrected']} | | | | |")
-    feet = pooled.get("near_ground_share")
-    if feet:
-        rows.append(f"| Feet near the ground (share; reference {_fmt(feet['reference'])}) | {_fmt(feet['uncorrected'])} | "
-                    f"{_fmt(feet['corrected'])} | | | | |")
+    if "feet" in pooled:
+        near, soft = pooled["feet"]["near_ground_share"], pooled["feet"]["foot_slip_soft"]
+        rows.append(f"| Feet near the ground (share; reference {_fmt(near['reference'])}) | {_fmt(near['uncorrected'])} | "
+                    f"{_fmt(near['corrected'])} | | | | |")
+        rows.append(f"| Foot slip, the authors' soft contact weight (cm/s) | {_fmt(soft['uncorrected'])} | "
+                    f"{_fmt(soft['corrected'])} | | | | |")
     return rows
 
 

@@ -123,8 +123,8 @@ def pool_pairs(pairs: dict) -> dict:
     Per Table 2 metric: each side's mean over the pairs, the relative improvement of those means
     ((A − B) / A, %), each pair's own improvement and their mean with its 95 % t-interval half-width;
     ``goal_met`` (joint MAE, yaw rate, foot slip) compares the improvement of the means with the paper's.
-    Falls and clips are summed over the pairs; ``near_ground_share`` is each side's (and the reference's) mean
-    share of foot samples under foot slip's near-ground gate (:mod:`xmorph.metrics.tracking`)."""
+    Falls and clips are summed over the pairs. ``feet``: each side's mean ``near_ground_share`` (and the
+    reference's) and ``foot_slip_soft`` (:mod:`xmorph.metrics.tracking`), which say how to read the foot slip."""
     from xmorph.metrics.stats import mean_ci
 
     if not pairs:
@@ -143,16 +143,18 @@ def pool_pairs(pairs: dict) -> dict:
                     "paper_corrected": pc, "paper_improvement_pct": pr,
                     "better_than_paper_corrected": bool(math.isfinite(mb) and mb < pc),
                     **({"goal_met": bool(math.isfinite(rel) and rel >= pr)} if k in GOAL_KEYS else {})}
-    feet = {side: mean_ci([p[side]["pooled"].get("near_ground_share", math.nan) for p in pairs.values()])[0]
-            for side in SIDES}
-    feet["reference"] = mean_ci([p[SIDES[1]]["pooled"].get("ref_near_ground_share", math.nan)
-                                 for p in pairs.values()])[0]
+    def side_mean(side, key):                      # older compare.json files lack the foot keys: NaN
+        return mean_ci([p[side]["pooled"].get(key, math.nan) for p in pairs.values()])[0]
+
+    feet = {"near_ground_share": {side: side_mean(side, "near_ground_share") for side in SIDES},
+            "foot_slip_soft": {side: side_mean(side, "foot_slip_soft") for side in SIDES}}
+    feet["near_ground_share"]["reference"] = side_mean(SIDES[1], "ref_near_ground_share")
     first = next(iter(pairs.values()))
     falls = {side: sum(p["falls"][side] for p in pairs.values()) for side in SIDES}
     clips = sum(p[SIDES[0]]["pooled"]["clips"] for p in pairs.values())
     return {"robot": first["robot"], "refs": first["refs"], "randomise": first["randomise"],
             "seeds": [int(s) for s in pairs], "table": table, "falls": falls, "episodes": clips,
-            "near_ground_share": feet}
+            "feet": feet}
 
 
 __all__ = ["AblationConfig", "SIDES", "pool_pairs", "run_ablation", "side_config", "train_side"]

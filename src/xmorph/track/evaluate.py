@@ -37,7 +37,7 @@ PAPER_TABLE2 = {"joint_mae": (6.57, 5.45, 17.4), "root_vel_rmse": (0.479, 0.413,
                 "yaw_rate_rmse": (0.896, 0.651, 27.5), "base_height_std": (2.12, 1.72, 18.7),
                 "foot_slip": (29.29, 24.30, 17.5)}
 GOAL_KEYS = ("joint_mae", "yaw_rate_rmse", "foot_slip")       # the improvement goals
-FEET_KEYS = ("near_ground_share", "ref_near_ground_share")   # is the tracker stepping? (metrics.tracking)
+FEET_KEYS = ("near_ground_share", "ref_near_ground_share", "foot_slip_soft")   # is it stepping? (metrics.tracking)
 
 
 # ----------------------------------------------------------------------------------------- policies
