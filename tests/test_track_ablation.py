@@ -90,7 +90,7 @@ def _inputs(tmp_path):
     return clips, held
 
 
-def test_run_ablation_trains_pairs_compares_and_resumes(tmp_path, one_thread):
+def test_run_ablation_trains_pairs_compares_and_resumes(tmp_path, one_thread, capsys):
     from xmorph.track.config import load_track_config
 
     clips, held = _inputs(tmp_path)
@@ -109,6 +109,16 @@ def test_run_ablation_trains_pairs_compares_and_resumes(tmp_path, one_thread):
     again = run_ablation(cfg, clips, held, out, ablation, progress=False, log=lambda *_: None)
     assert (out / "seed4" / "corrected" / "checkpoint.pt").stat().st_mtime_ns == stamp, "done teachers are kept"
     assert json.dumps(again, indent=1, default=float) == (out / "ablation.json").read_text()   # NaN ≠ NaN as dicts
+    from xmorph.cli import main
+    from xmorph.track.ablation import evaluate_ablation
+
+    rerun = evaluate_ablation(out, refs=held)                   # the pairs run again on the same (DR-off) stream
+    assert rerun["table"]["joint_mae"]["corrected"] == pytest.approx(pooled["table"]["joint_mae"]["corrected"])
+    capsys.readouterr()
+    assert main(["eval", "ablation", str(out), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["seeds"] == [4]
+    assert main(["eval", "ablation", str(tmp_path / "held")]) == 1
+    assert "no finished seed pair" in capsys.readouterr().err
 
 
 @pytest.mark.skipif(not __import__("os").environ.get("XMORPH_SLOW"), reason="spawned workers: ~40 s; XMORPH_SLOW=1")

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import importlib
 
-EVALUATIONS = [("correct", "add_eval_references"), ("track", "add_eval_tracker"), ("downstream", "add_eval_task")]
+EVALUATIONS = [("correct", "add_eval_references"), ("track", "add_eval_tracker"), ("track", "add_eval_ablation"),
+               ("downstream", "add_eval_task")]
 
 
 def register(sub) -> None:

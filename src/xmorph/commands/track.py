@@ -152,6 +152,41 @@ def add_eval_tracker(eval_subparsers) -> None:
     p.set_defaults(func=cmd_eval_tracker)
 
 
+def cmd_eval_ablation(args) -> int:
+    from xmorph.metrics.tracking import TRACKING_UNITS
+    from xmorph.track.ablation import evaluate_ablation
+    from xmorph.track.evaluate import TABLE2, TABLE2_NAMES
+
+    result = evaluate_ablation(args.folder, args.refs, randomise=args.randomise, window_s=args.window)
+    near = result["feet"]["near_ground_share"]
+    table = Table(title=f"Reference ablation, {result['robot']}, seeds {result['seeds']}, {result['refs']}: falls "
+                        f"{result['falls']['uncorrected']} / {result['falls']['corrected']} of {result['episodes']}, "
+                        f"feet near the ground {_fmt(near['uncorrected'], 2)} / {_fmt(near['corrected'], 2)} "
+                        f"(reference {_fmt(near['reference'], 2)})")
+    for col in ("metric", "uncorrected-trained", "corrected-trained", "improvement", "per pair", "paper", "goal"):
+        table.add_column(col, justify="left" if col == "metric" else "right")
+    for k in TABLE2:
+        r = result["table"][k]
+        table.add_row(f"{TABLE2_NAMES[k]} ({TRACKING_UNITS[k]})", _fmt(r["uncorrected"]), _fmt(r["corrected"]),
+                      f"{_fmt(r['improvement_pct'], 1)} %", " / ".join(f"{x:+.1f}" for x in r["per_pair_pct"]),
+                      f"{r['paper_improvement_pct']:.1f} %",
+                      ("met" if r["goal_met"] else "not met") if "goal_met" in r else "")
+    emit(result, args.json, table)
+    return 0
+
+
+def add_eval_ablation(eval_subparsers) -> None:
+    """Add ``ablation`` to the ``xmorph eval`` sub-parsers: the pooled seed pairs of an ablation stage."""
+    p = eval_subparsers.add_parser("ablation", help="pool the seed pairs of an ablation stage folder (paper Table 2)")
+    p.add_argument("folder", help="the stage folder, OUT/ablation-<hash>")
+    p.add_argument("--refs", default=None, help="run every pair on these references first (e.g. the raw held-out "
+                   "clips: another stream); default: the pairs' own compare.json")
+    p.add_argument("--randomise", action="store_true", help="with --refs: domain randomisation on")
+    p.add_argument("--window", type=float, default=0.0, help="with --refs: episodes of this many seconds")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_eval_ablation)
+
+
 def _train_tracker_args(p) -> None:
     p.add_argument("--recipe", required=True, help="recipe name (recipes/<name>.yaml) or path")
     p.add_argument("--stage", default="teacher", choices=["teacher", "student"])

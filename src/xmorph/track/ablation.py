@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
 
-from xmorph.errors import SpecError
+from xmorph.errors import SpecError, XMorphError
 from xmorph.spec.config import apply_mapping
 from xmorph.spec.yaml_io import write_text_atomic
 from xmorph.track.evaluate import GOAL_KEYS, PAPER_TABLE2, TABLE2, compare_trackers
@@ -117,6 +117,30 @@ def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path,
     return pooled
 
 
+def evaluate_ablation(folder: str | Path, refs=None, randomise: bool = False, window_s: float = 0.0) -> dict:
+    """Pool the finished seed pairs of an ablation folder (``OUT/ablation-<hash>``).
+
+    Without ``refs`` from their ``compare.json``; with ``refs`` (e.g. the raw held-out references: another
+    stream) every pair is run on those first. Returns :func:`pool_pairs`' result."""
+    folder = Path(folder)
+    seeds = sorted(int(p.name[len("seed"):]) for p in folder.glob("seed*")
+                   if all((p / side / SUMMARY).is_file() for side in SIDES))
+    if not seeds:
+        raise XMorphError(f"{folder}: no finished seed pair (seed<S>/uncorrected and seed<S>/corrected with "
+                          f"{SUMMARY}) — run `xmorph run RECIPE --stages …,ablation` first")
+    pairs = {}
+    for s in seeds:
+        pair = folder / f"seed{s}"
+        if refs is None:
+            if not (pair / COMPARE).is_file():
+                raise XMorphError(f"{pair}: no {COMPARE} yet — give --refs, or let the ablation stage finish")
+            pairs[s] = json.loads((pair / COMPARE).read_text())
+        else:
+            pairs[s] = compare_trackers(pair / "uncorrected", pair / "corrected", refs, randomise=randomise,
+                                        window_s=window_s)
+    return pool_pairs(pairs)
+
+
 def pool_pairs(pairs: dict) -> dict:
     """Pool seed pairs of :func:`compare_trackers` results (``{seed: result}``).
 
@@ -157,4 +181,4 @@ def pool_pairs(pairs: dict) -> dict:
             "feet": feet}
 
 
-__all__ = ["AblationConfig", "SIDES", "pool_pairs", "run_ablation", "side_config", "train_side"]
+__all__ = ["AblationConfig", "SIDES", "evaluate_ablation", "pool_pairs", "run_ablation", "side_config", "train_side"]
