@@ -100,10 +100,12 @@ def resolve_foot_offsets(spec, params: FootParams) -> np.ndarray:
 
 @dataclass
 class FootTrack:
-    """Feet along a clip: ``height`` [T, K] of each foot's contact surface above the ground (m; < 0 = inside it)
-    and ``speed`` [T, K], its horizontal (xy) world speed (m/s)."""
+    """Feet along a clip: ``height`` [T, K] of each foot's contact surface above the ground (m; < 0 = inside it),
+    ``point_height`` [T, K] of the foot point itself (no contact offset subtracted) and ``speed`` [T, K], its
+    horizontal (xy) world speed (m/s)."""
 
     height: torch.Tensor
+    point_height: torch.Tensor
     speed: torch.Tensor
     near_ground: torch.Tensor  # [T, K] bool: height ≤ near_ground_height (penetrating feet included)
 
@@ -112,9 +114,11 @@ def foot_track(clip: MotionClip, spec, params: FootParams) -> FootTrack:
     """FK foot points of ``spec.feet`` → heights above the ground, horizontal speeds and near-ground flags."""
     points = clip_points(clip, spec, spec.feet, dtype=torch.float64)  # [T, K, 3] m, world
     offsets = torch.as_tensor(resolve_foot_offsets(spec, params), dtype=torch.float64)
-    height = points[..., 2] - offsets - params.ground_height
+    point_height = points[..., 2] - params.ground_height
+    height = point_height - offsets
     speed = time_derivative(points[..., :2], clip.dt).norm(dim=-1)
-    return FootTrack(height=height, speed=speed, near_ground=height <= params.near_ground_height)
+    return FootTrack(height=height, point_height=point_height, speed=speed,
+                     near_ground=height <= params.near_ground_height)
 
 
 def percentile(samples: np.ndarray, q: float = PERCENTILE) -> float:

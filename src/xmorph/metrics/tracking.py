@@ -27,7 +27,7 @@ import math
 import numpy as np
 import torch
 
-from xmorph.metrics.common import foot_track, local_root_velocity, mean, resolve_foot_offsets, yaw_rate
+from xmorph.metrics.common import foot_track, local_root_velocity, mean, yaw_rate
 from xmorph.metrics.params import MetricsError, TrackingMetricParams
 from xmorph.motion.clip import MotionClip
 
@@ -81,8 +81,7 @@ def tracking_metrics(reference: MotionClip, executed: MotionClip, spec,
     feet = foot_track(executed, spec, params)
     near_ground_speed = feet.speed[w][feet.near_ground[w]]                                   # m/s
     reference_near_ground = foot_track(reference, spec, params).near_ground[w]               # [W, K] bool
-    point_height = (feet.height + torch.as_tensor(resolve_foot_offsets(spec, params))).clamp(min=0.0)[w]
-    contact_weight = torch.exp(-(point_height / params.soft_contact_sigma) ** 2)           # [W, K]
+    contact_weight = torch.exp(-(feet.point_height[w].clamp(min=0.0) / params.soft_contact_sigma) ** 2)   # [W, K]
 
     cm = 100.0
     return {

@@ -80,6 +80,15 @@ def train_side(cfg, clip_files: list[str], out: str, progress: bool = True) -> d
     return record
 
 
+def _finished(pair: Path, side: str) -> bool:
+    return (pair / side / SUMMARY).is_file()
+
+
+def _compare(pair: Path, refs, randomise: bool, window_s: float) -> dict:
+    """:func:`compare_trackers` of the seed pair in folder ``pair`` on ``refs``."""
+    return compare_trackers(pair / "uncorrected", pair / "corrected", refs, randomise=randomise, window_s=window_s)
+
+
 def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path, out: Path, cfg: AblationConfig,
                  progress: bool = True, log=print) -> dict:
     """Train the seed pairs that are not done, evaluate the pairs not yet compared, pool them.
@@ -93,8 +102,7 @@ def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path,
     """
     out = Path(out)
     jobs = [(side_config(track_cfg, s, cfg.iterations), [str(p) for p in train_clips[side]],
-             str(out / f"seed{s}" / side)) for s in cfg.seeds for side in SIDES
-            if not (out / f"seed{s}" / side / SUMMARY).is_file()]
+             str(out / f"seed{s}" / side)) for s in cfg.seeds for side in SIDES if not _finished(out / f"seed{s}", side)]
     if jobs:
         log(f"ablation: training {len(jobs)} teacher(s), {cfg.workers} at a time")
     if cfg.workers == 1:
@@ -108,8 +116,7 @@ def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path,
     for s in cfg.seeds:
         path = out / f"seed{s}" / COMPARE
         if not path.is_file():
-            result = compare_trackers(out / f"seed{s}" / "uncorrected", out / f"seed{s}" / "corrected", held_refs,
-                                      randomise=cfg.randomise, window_s=cfg.window_s)
+            result = _compare(out / f"seed{s}", held_refs, cfg.randomise, cfg.window_s)
             write_text_atomic(path, json.dumps(result, indent=1, default=float))
         pairs[s] = json.loads(path.read_text())
     pooled = pool_pairs(pairs)
@@ -123,8 +130,7 @@ def evaluate_ablation(folder: str | Path, refs=None, randomise: bool = False, wi
     Without ``refs`` from their ``compare.json``; with ``refs`` (e.g. the raw held-out references: another
     stream) every pair is run on those first. Returns :func:`pool_pairs`' result."""
     folder = Path(folder)
-    seeds = sorted(int(p.name[len("seed"):]) for p in folder.glob("seed*")
-                   if all((p / side / SUMMARY).is_file() for side in SIDES))
+    seeds = sorted(int(p.name[len("seed"):]) for p in folder.glob("seed*") if all(_finished(p, side) for side in SIDES))
     if not seeds:
         raise XMorphError(f"{folder}: no finished seed pair (seed<S>/uncorrected and seed<S>/corrected with "
                           f"{SUMMARY}) — run `xmorph run RECIPE --stages …,ablation` first")
@@ -136,8 +142,7 @@ def evaluate_ablation(folder: str | Path, refs=None, randomise: bool = False, wi
                 raise XMorphError(f"{pair}: no {COMPARE} yet — give --refs, or let the ablation stage finish")
             pairs[s] = json.loads((pair / COMPARE).read_text())
         else:
-            pairs[s] = compare_trackers(pair / "uncorrected", pair / "corrected", refs, randomise=randomise,
-                                        window_s=window_s)
+            pairs[s] = _compare(pair, refs, randomise, window_s)
     return pool_pairs(pairs)
 
 
