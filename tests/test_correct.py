@@ -123,6 +123,9 @@ def test_loss_terms_zero_exactly_when_they_should():
     up = lifted.clone()
     up[:, : T // 2] += 0.5
     assert C.support(up, gate) == 0 and C.support(up) > 0
+    # support with feet=2: the two lowest feet must both be down — one foot down and one 10 cm up costs 5 cm
+    assert math.isclose(float(C.support(lifted, feet=2)), 0.05, rel_tol=1e-5)
+    assert C.support(torch.zeros(B, T, 2), feet=2) == 0 and C.support(lifted, feet=5) == C.support(lifted, feet=2)
     # padding is ignored
     pad = mask.clone()
     pad[:, T // 2:] = 0

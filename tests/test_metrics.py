@@ -76,6 +76,7 @@ def test_standing_still_is_clean(go2):
     assert m["floating_err"] == pytest.approx(0.0, abs=1e-9)
     assert m["joint_acc_p95"] == pytest.approx(0.0, abs=1e-9)
     assert m["near_ground_fraction"] == 1.0 and m["contact_fraction"] == 1.0 and m["frames"] == 90
+    assert m["airborne_fraction"] == 0.0
 
 
 @pytest.mark.parametrize("robot", ["go2", "g1"])
@@ -97,6 +98,7 @@ def test_lifted_3cm_floats(robot, go2, g1):
     assert m["contact_height_err"] == pytest.approx(3.0, abs=1e-6)
     assert m["penetration_p95"] == pytest.approx(0.0, abs=1e-9)
     assert m["near_ground_fraction"] == 0.0 and math.isnan(m["foot_slip"])   # 3 cm > near_ground_height 2.5 cm
+    assert m["airborne_fraction"] == 1.0                               # no foot near the ground in any frame
     higher = reference_metrics(make_clip(spec, lift=0.03), spec, ReferenceMetricParams(contact_height=0.02))
     assert higher["contact_fraction"] == 0.0 and math.isnan(higher["floating_err"])
 
@@ -119,6 +121,13 @@ def test_root_at_constant_speed_slides_the_feet(go2):
     assert m["root_speed_p95"] == pytest.approx(speed, rel=1e-9)
     assert m["foot_slip"] == pytest.approx(100 * speed, rel=1e-6)     # every foot on the floor, dragged along
     assert m["contact_fraction"] == 0.0                                # too fast to be a planted foot
+
+
+def test_airborne_fraction_counts_frames_with_every_foot_up(go2):
+    hops = make_clip(go2, frames=60, lift=np.where(np.arange(60) < 20, 0.0, 0.03))   # down 20 frames, then up 3 cm
+    assert reference_metrics(hops, go2)["airborne_fraction"] == pytest.approx(40 / 60)
+    clips = [make_clip(go2, frames=30), make_clip(go2, frames=90, lift=0.03)]
+    assert reference_metrics_batch(clips, go2)["airborne_fraction"] == pytest.approx(0.75)   # frame-weighted
 
 
 def test_batch_is_frame_weighted(go2):

@@ -89,6 +89,9 @@ class ContactConfig:
     # also ground the corrected clip's *own* slow, low feet (the same rule on the output, no gradient): a foot
     # the corrector slowed down must land, not hover (not in the paper)
     own_contact: bool = False
+    # how many feet the ``support`` loss keeps on the ground in every frame (the lowest ones, whichever they are):
+    # 1 lets a walk balance on one foot with the others hovering (docs/corrector.md, "Hovering")
+    support_feet: int = 1
 
 
 @dataclass

@@ -192,7 +192,7 @@ class CorrectorLoss(nn.Module):
             "clearance": clearance(feet, height, self.contact.swing_height, self.contact.swing_speed, self.fps,
                                    pair_mask(mask)),
             "grounding": grounding(height, ground_w * mask.unsqueeze(-1)),
-            "support": support(height, mask if gate is None else mask * gate),
+            "support": support(height, mask if gate is None else mask * gate, self.contact.support_feet),
             "joint_limits": joint_limit_violation(q, self.lower, self.upper, mask),
         }
         out = TensorDict({f"loss_{k}": getattr(self.weights, k) * v for k, v in raw.items()}, batch_size=[])

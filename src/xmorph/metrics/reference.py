@@ -10,11 +10,16 @@ speed (m/s), N = {(t,k): h ≤ near_ground_height} and C = {(t,k): h ≤ contact
     floating_err        mean over C of max(h, 0)                                         cm
     joint_acc_p95       p95 over interior frames × joints of |q̈|                         rad/s²
 
+Also (extra): ``airborne_fraction``, the share of frames in which no foot is within ``near_ground_height`` of the
+ground — a walking reference that hovers (every foot up while the base glides) scores a low ``foot_slip``, since
+no foot is near the ground, yet no robot standing on a floor can execute it.
+
 Several clips are pooled sample by sample (frame-weighted): :func:`reference_metrics_batch`.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,6 +43,7 @@ class ReferenceSamples:
     penetration: np.ndarray         # [T] m: depth of the deepest foot below the ground per frame, 0 when none is
     contact_height: np.ndarray      # [|C|] m: signed height of every in-contact foot-frame
     joint_acc: np.ndarray           # [(T − 2)·n] rad/s²: |q̈| of every joint at every interior frame
+    airborne: np.ndarray            # [T] bool: no foot near the ground in that frame
     frames: int
     foot_frames: int                # T · K
 
@@ -48,7 +54,8 @@ class ReferenceSamples:
             raise MetricsError("no clips to aggregate")
         cat = lambda key: np.concatenate([getattr(p, key) for p in parts])
         return ReferenceSamples(cat("root_speed"), cat("near_ground_speed"), cat("penetration"), cat("contact_height"),
-                                cat("joint_acc"), sum(p.frames for p in parts), sum(p.foot_frames for p in parts))
+                                cat("joint_acc"), cat("airborne"), sum(p.frames for p in parts),
+                                sum(p.foot_frames for p in parts))
 
 
 def reference_samples(clip: MotionClip, spec, params: ReferenceMetricParams | None = None) -> ReferenceSamples:
@@ -65,9 +72,10 @@ def reference_samples(clip: MotionClip, spec, params: ReferenceMetricParams | No
     in_contact = (feet.height <= params.contact_height) & (feet.speed <= params.contact_speed)
     contact_height = feet.height[in_contact]
     joint_acc = second_derivative(clip.joint_pos.double(), clip.dt).abs().reshape(-1)
+    airborne = ~feet.near_ground.any(dim=1)                                          # [T]
     as_np = lambda t: t.detach().cpu().numpy().astype(np.float64)
     return ReferenceSamples(as_np(root_speed), as_np(near_ground_speed), as_np(penetration), as_np(contact_height),
-                            as_np(joint_acc), clip.num_frames, int(feet.height.numel()))
+                            as_np(joint_acc), airborne.cpu().numpy(), clip.num_frames, int(feet.height.numel()))
 
 
 def summarise_reference(samples: ReferenceSamples) -> dict[str, float]:
@@ -83,6 +91,7 @@ def summarise_reference(samples: ReferenceSamples) -> dict[str, float]:
         "frames": samples.frames,
         "near_ground_fraction": samples.near_ground_speed.size / samples.foot_frames,
         "contact_fraction": samples.contact_height.size / samples.foot_frames,
+        "airborne_fraction": float(samples.airborne.mean()) if samples.airborne.size else math.nan,
     }
 
 

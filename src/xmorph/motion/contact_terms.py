@@ -83,11 +83,12 @@ def clearance(foot_pos: torch.Tensor, height: torch.Tensor, target: float, speed
     return _weighted_mean(cost, None if step_weight is None else step_weight.unsqueeze(-1))
 
 
-def support(height: torch.Tensor, frame_weight: torch.Tensor | None = None) -> torch.Tensor:
-    """Mean |h| (m) of the lowest foot per frame, weighted by ``frame_weight`` [..., T] (e.g. real frames × the
-    source's contact) when given.
+def support(height: torch.Tensor, frame_weight: torch.Tensor | None = None, feet: int = 1) -> torch.Tensor:
+    """Mean |h| (m) of the ``feet`` lowest feet per frame, weighted by ``frame_weight`` [..., T] (e.g. real frames ×
+    the source's contact) when given.
 
-    0 iff on every weighted frame some foot rests exactly on the ground: the motion neither hovers nor sinks,
-    whichever feet are the ones down.
+    0 iff on every weighted frame ``feet`` feet rest exactly on the ground: the motion neither hovers nor sinks,
+    whichever feet are the ones down (1: some foot; 2: a trot's diagonal pair; 3: a hexapod's tripod).
     """
-    return _weighted_mean(height.min(dim=-1).values.abs(), frame_weight)
+    lowest = height.topk(min(feet, height.shape[-1]), dim=-1, largest=False).values      # [..., T, feet]
+    return _weighted_mean(lowest.abs().mean(dim=-1), frame_weight)

@@ -36,7 +36,8 @@ CURVES = {
 
 TABLE1 = [("root_speed_p95", "Root speed p95 (m/s)"), ("foot_slip", "Foot slip (cm/s)"),
           ("penetration_p95", "Penetration p95 (cm)"), ("contact_height_err", "Contact height err. (cm)"),
-          ("floating_err", "Floating err. (cm)"), ("joint_acc_p95", "Joint acc. p95 (rad/s²)")]
+          ("floating_err", "Floating err. (cm)"), ("joint_acc_p95", "Joint acc. p95 (rad/s²)"),
+          ("airborne_fraction", "Frames with every foot up (share; extra: a walk that hovers)")]
 
 
 TABLE2 = [("joint_mae", "Joint MAE (deg)"), ("root_vel_rmse", "Root vel. RMSE (m/s)"), ("yaw_rate_rmse", "Yaw-rate RMSE (rad/s)"),
