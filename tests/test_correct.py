@@ -55,6 +55,8 @@ def test_config_from_mapping_and_errors():
         CorrectConfig.from_mapping({"train": {"epochs": "many"}}, "r.yaml", "correct")
     with pytest.raises(SpecError, match=r"correct\.loss\.joint_acc_norm: unknown value.*valid: input, frame"):
         CorrectConfig.from_mapping({"loss": {"joint_acc_norm": "second"}}, "r.yaml", "correct")
+    with pytest.raises(SpecError, match=r"correct\.contact\.contact_reference: unknown value.*floor, lowest_foot"):
+        CorrectConfig.from_mapping({"contact": {"contact_reference": "ground"}}, "r.yaml", "correct")
     assert CorrectConfig.from_dict(cfg.to_dict()) == cfg
 
 
@@ -157,6 +159,18 @@ def test_corrector_loss_zero_on_a_clean_standing_clip(go2):
     sunk = prepare_batch([standing(go2, dz=-0.05)], go2)
     assert float(CorrectorLoss(go2)(make_corrector(go2)(sunk))["raw", "grounding"]) == pytest.approx(0.05 ** 2,
                                                                                                       abs=2e-5)
+
+
+def test_contact_from_the_lowest_foot(go2):
+    """A clip standing 10 cm above the floor: no contact measured from the floor, full contact from its lowest foot
+    (every foot is level with it)."""
+    from xmorph.correct import prepare_batch
+    from xmorph.correct.config import ContactConfig
+
+    up = standing(go2, dz=0.10)
+    assert float(prepare_batch([up], go2)["contact"].max()) < 1e-6
+    relative = prepare_batch([up], go2, ContactConfig(contact_reference="lowest_foot"))["contact"]
+    assert torch.allclose(relative, torch.ones_like(relative), atol=1e-4)
 
 
 def test_contact_terms_act_on_the_task_contacts_only(go2):

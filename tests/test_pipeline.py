@@ -63,6 +63,22 @@ def test_changed_config_reruns_only_affected_stages(fake_pipeline, tmp_path):
     assert [c[0] for c in CALLS[before:]] == ["a", "b", "c"], "a's section changed: a and everything after re-key"
 
 
+def test_hash_sees_a_written_value_equal_to_the_default(tmp_path):
+    """`epochs: 100` is CorrectConfig's default, but under the quick preset (30 epochs) it changes the training."""
+    from xmorph.spec.recipe import load_recipe
+
+    hashes = []
+    for i, correct in enumerate([{}, {"train": {"epochs": 100}}]):
+        path = tmp_path / f"r{i}.yaml"
+        path.write_text(yaml.safe_dump({"name": "r", "task": "go2_locomotion", "correct": correct}))
+        recipe, upstream = load_recipe(str(path), None), {}
+        for name in ("library", "retarget_train", "retarget", "correct_train"):
+            upstream[name] = runner.stage_hash(recipe, stages.get_stage(name), upstream)
+        hashes.append(upstream)
+    assert hashes[0]["retarget_train"] == hashes[1]["retarget_train"]
+    assert hashes[0]["correct_train"] != hashes[1]["correct_train"]
+
+
 def test_stages_selection_needs_upstream(fake_pipeline, tmp_path):
     with pytest.raises(XMorphError, match="needs"):
         runner.run_pipeline(str(fake_pipeline), out=tmp_path / "x", stages=["c"], log=lambda *_: None)

@@ -61,6 +61,7 @@ class LossConfig:
 
 
 JOINT_ACC_NORMS = ("input", "frame")
+CONTACT_REFERENCES = ("floor", "lowest_foot")
 
 
 # The authors' configs/models/corrector.yaml (commit 051dd214): no joint vel/acc terms (nor xmorph's scuffing /
@@ -92,6 +93,10 @@ class ContactConfig:
     # how many feet the ``support`` loss keeps on the ground in every frame (the lowest ones, whichever they are):
     # 1 lets a walk balance on one foot with the others hovering (docs/corrector.md, "Hovering")
     support_feet: int = 1
+    # the input's contact measured from the floor ("floor") or from its lowest foot in each frame
+    # ("lowest_foot"): a raw clip whose base sits too low or too high still has stance feet — the ones level
+    # with its lowest — and those are the feet skating stops and grounding puts on the floor
+    contact_reference: str = "floor"
 
 
 @dataclass
@@ -178,6 +183,9 @@ class CorrectConfig:
                 raise SpecError(file, dotted, "unknown section", f"valid: {', '.join(SECTIONS)}")
             setattr(cfg, section, apply_mapping(getattr(cfg, section), {name: value}, file, f"{key}.{section}"))
         _check_non_negative(cfg, file, key)
+        if cfg.contact.contact_reference not in CONTACT_REFERENCES:
+            raise SpecError(file, f"{key}.contact.contact_reference", f"unknown value {cfg.contact.contact_reference!r}",
+                            f"valid: {', '.join(CONTACT_REFERENCES)}")
         if cfg.loss.joint_acc_norm not in JOINT_ACC_NORMS:
             raise SpecError(file, f"{key}.loss.joint_acc_norm", f"unknown value {cfg.loss.joint_acc_norm!r}",
                             f"valid: {', '.join(JOINT_ACC_NORMS)}")

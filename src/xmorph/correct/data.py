@@ -40,7 +40,8 @@ def prepare_batch(clips: list[MotionClip], spec, cfg: ContactConfig | None = Non
     """A TensorDict [B, T_max] of ``clips`` (one robot, one fps), padded by repeating the last frame.
 
     Keys: ``joint_pos``, ``root_pos``, ``root_quat`` (float32), ``mask`` (bool), ``contact`` [K] (soft contact
-    of the input's ``feet`` — default all of ``spec.feet`` — no gradient) and, if every clip has one,
+    of the input's ``feet`` — default all of ``spec.feet`` — no gradient; heights from the floor or, with
+    ``contact_reference: lowest_foot``, from each frame's lowest foot) and, if every clip has one,
     ``source_gate``.
     """
     cfg = cfg or ContactConfig()
@@ -52,7 +53,8 @@ def prepare_batch(clips: list[MotionClip], spec, cfg: ContactConfig | None = Non
     for i, clip in enumerate(clips):
         clip.check_robot(spec)
         h, u = point_heights(clip, spec, list(feet or spec.feet))
-        contact = soft_contact((h - cfg.ground_height).unsqueeze(0), u.unsqueeze(0), cfg)[0]
+        ground = h.min(dim=-1, keepdim=True).values if cfg.contact_reference == "lowest_foot" else cfg.ground_height
+        contact = soft_contact((h - ground).unsqueeze(0), u.unsqueeze(0), cfg)[0]
         row = {"joint_pos": clip.joint_pos.float(), "root_pos": clip.root_pos.float(),
                "root_quat": clip.root_quat.float(), "contact": contact}
         gate = gates[i] if gates is not None else None

@@ -27,10 +27,15 @@ DONE = "stage.json"
 
 
 def stage_hash(recipe: Recipe, stage: Stage, upstream: dict[str, str]) -> str:
-    """Hash of everything that determines ``stage``'s output."""
+    """Hash of everything that determines ``stage``'s output.
+
+    It covers each section both as validated and as written: a stage's built-in preset (e.g. the corrector's
+    ``quick`` epochs) applies under the recipe's own values, so a value the recipe sets equal to a dataclass
+    default still changes what the stage runs."""
     sections = {name: dataclasses.asdict(recipe.config(name)) for name in stage.sections}
+    written = {name: recipe.sections.get(name) or {} for name in stage.sections}
     payload = {"stage": stage.name, "task": recipe.task.name, "profile": recipe.profile, "presets": list(recipe.presets),
-               "sections": sections,
+               "sections": sections, "written": written,
                "version": xmorph.__version__,
                "needs": {n: upstream[n] for n in stage.needs}}
     return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()
