@@ -8,7 +8,7 @@ library:                         # unpaired training motion of both embodiments
 retarget: {}                     # paper Table 8 sizes, Table 6 weights for this task (xmorph.retarget.config)
 correct:                         # paper Table 9 (xmorph.correct.config) plus three terms of ours (docs/corrector.md,
   loss:                          # "Beyond Table 9"): moving feet lift or stop, some foot always down, slow feet land
-    scuffing: 2.0
+    scuffing: 2.0                # the locomotion recipes set 0: on walks it lifts every foot (docs/corrector.md, "Hovering")
     support: 10.0
     grounding: 300.0
     smooth_joint_acc: 0.15       # 3 × Table 9: keeps the joint-acc. bar when the retargeter steps at the human's pace

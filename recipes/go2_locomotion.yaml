@@ -114,3 +114,6 @@ retarget:                        # ours, not Table 6 (docs/retargeter.md "Speed 
   loss:
     dst_vmax_percentile: 90.0    # the Go2's top speed at its library's 90th percentile (99 made a 1.5 m/s Go2)
     gait_sync: 20.0              # the legs step when the human's feet do (stride-frequency ratio 0.47 → 1.02)
+correct:                         # _base.yaml's corrector without scuffing: with it the corrected walks hovered (every foot
+  loss: {scuffing: 0.0}          # up in 33 % of the held-out frames); without, none do and every Table 1 bar is met
+                                 # (docs/corrector.md, "Hovering")

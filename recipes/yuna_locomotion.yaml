@@ -90,3 +90,5 @@ profiles:
       ppo: {hidden: [256, 128], iterations: 700, time_limit_s: 1320, threads: 1, init_std: 0.2}
       prior: {iterations: 180}
     ablation: {iterations: 450}  # ≈ 22 min per Yuna pair on 2 cores (a Yuna iteration costs more than a Go2 one)
+correct:                         # _base.yaml's corrector without scuffing: with it the corrected walks hovered (every foot
+  loss: {scuffing: 0.0}          # up in 34 % of the held-out frames, 0.6 % without; docs/corrector.md, "Hovering")
