@@ -114,6 +114,11 @@ retarget:                        # ours, not Table 6 (docs/retargeter.md "Speed 
   loss:
     dst_vmax_percentile: 90.0    # the Go2's top speed at its library's 90th percentile (99 made a 1.5 m/s Go2)
     gait_sync: 20.0              # the legs step when the human's feet do (stride-frequency ratio 0.47 → 1.02)
-correct:                         # _base.yaml's corrector without scuffing: with it the corrected walks hovered (every foot
-  loss: {scuffing: 0.0}          # up in 33 % of the held-out frames); without, none do and every Table 1 bar is met
-                                 # (docs/corrector.md, "Hovering")
+correct:                         # _base.yaml's corrector, changed to plant the feet (docs/corrector.md, "Hovering"):
+  loss:
+    scuffing: 0.0                # with it the corrected walks hovered (every foot up in 33 % of the held-out frames)
+    skating: 5.0                 # feet level with the lowest one stop ...
+    clearance: 500.0             # ... the moving ones lift ...
+    preserve_root_vel_xy: 20.0   # ... and the root keeps its speed instead of moving in bursts between plants
+  contact: {contact_reference: lowest_foot, contact_speed: 0.0}
+  train: {epochs: 100}           # planted foot-frames of the walks: 20.6 % at 30 epochs, 26.8 % at 100 (raw: 3.5 %)
