@@ -57,6 +57,8 @@ def test_config_from_mapping_and_errors():
         CorrectConfig.from_mapping({"loss": {"joint_acc_norm": "second"}}, "r.yaml", "correct")
     with pytest.raises(SpecError, match=r"correct\.contact\.contact_reference: unknown value.*floor, lowest_foot"):
         CorrectConfig.from_mapping({"contact": {"contact_reference": "ground"}}, "r.yaml", "correct")
+    with pytest.raises(SpecError, match=r"correct\.contact\.support_feet: must be ≥ 1, got 0"):
+        CorrectConfig.from_mapping({"contact": {"support_feet": 0}}, "r.yaml", "correct")
     assert CorrectConfig.from_dict(cfg.to_dict()) == cfg
 
 

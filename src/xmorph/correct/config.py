@@ -183,6 +183,9 @@ class CorrectConfig:
                 raise SpecError(file, dotted, "unknown section", f"valid: {', '.join(SECTIONS)}")
             setattr(cfg, section, apply_mapping(getattr(cfg, section), {name: value}, file, f"{key}.{section}"))
         _check_non_negative(cfg, file, key)
+        if cfg.contact.support_feet < 1:
+            raise SpecError(file, f"{key}.contact.support_feet", f"must be ≥ 1, got {cfg.contact.support_feet!r}",
+                            "the number of lowest feet the support term keeps on the ground (1 = some foot)")
         if cfg.contact.contact_reference not in CONTACT_REFERENCES:
             raise SpecError(file, f"{key}.contact.contact_reference", f"unknown value {cfg.contact.contact_reference!r}",
                             f"valid: {', '.join(CONTACT_REFERENCES)}")
