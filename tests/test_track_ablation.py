@@ -6,7 +6,7 @@ import math
 import pytest
 import yaml
 
-from xmorph.errors import SpecError
+from xmorph.errors import SpecError, XMorphError
 from xmorph.track.ablation import AblationConfig, pool_pairs, run_ablation, side_config
 from xmorph.track.evaluate import TABLE2
 
@@ -43,6 +43,42 @@ def test_pool_pairs_means_per_side_and_per_pair_interval():
     single = pool_pairs({1: pairs[1]})["table"]["foot_slip"]
     assert single["improvement_pct"] == pytest.approx(20.0) and single["goal_met"] is True
     assert math.isnan(single["per_pair_ci95_pct"]), "one pair has no interval"
+
+
+def test_pool_pairs_pools_the_frames_both_ran_when_every_pair_has_them():
+    one, two = dict.fromkeys(TABLE2, 10.0), dict.fromkeys(TABLE2, 5.0)
+    pairs = {1: _pair(one, two), 2: _pair(one, two)}
+    assert "matched" not in pool_pairs(pairs), "compare.json files from before the matched table"
+    pairs[1]["matched"] = {"table": _pair(one, dict.fromkeys(TABLE2, 12.0))["table"], "frames": 100}
+    assert "matched" not in pool_pairs(pairs), "only when every pair has it"
+    pairs[2]["matched"] = {"table": _pair(one, dict.fromkeys(TABLE2, 8.0))["table"], "frames": 50}
+    matched = pool_pairs(pairs)["matched"]
+    assert matched["frames"] == 150
+    row = matched["table"]["foot_slip"]
+    assert row["corrected"] == pytest.approx(10.0) and row["improvement_pct"] == pytest.approx(0.0)
+    assert row["per_pair_pct"] == pytest.approx([-20.0, 20.0]) and row["goal_met"] is False
+    assert pool_pairs(pairs)["table"]["foot_slip"]["improvement_pct"] == pytest.approx(50.0), "the full table stays"
+    from xmorph.pipeline.report import ablation_table
+
+    lines = ablation_table(pool_pairs(pairs))
+    assert "frames both ran" in lines[0] and "| +0.0 % |" in next(r for r in lines if r.startswith("| Foot slip (cm/s)"))
+
+
+def test_common_frames_cuts_each_pair_to_the_shorter_run():
+    from xmorph.spec import load_robot
+    from xmorph.track.evaluate import Rollout, common_frames, score
+    from xmorph.track.reference import synthetic_clip
+
+    spec = load_robot("go2")
+    ref = synthetic_clip(spec, "walk", seconds=2.0, fps=50.0, seed=1, name="walk")
+    fell = Rollout("walk", ref.slice(0, 40), ref.slice(0, 40), True)
+    ran = Rollout("walk", ref, ref, False)
+    a, b = common_frames([fell], [ran])
+    assert a[0].executed.num_frames == b[0].executed.num_frames == b[0].reference.num_frames == 40
+    assert ran.executed.num_frames == ref.num_frames, "the rollouts given are left alone"
+    assert score(b, spec)["pooled"]["frames"] == 40
+    with pytest.raises(XMorphError, match="different clips"):
+        common_frames([fell], [Rollout("trot", ref, ref, False)])
 
 
 def test_ablation_config_errors_name_the_key():
@@ -105,6 +141,9 @@ def test_run_ablation_trains_pairs_compares_and_resumes(tmp_path, one_thread, ca
     compare = json.loads((out / "seed4" / "compare.json").read_text())
     assert compare["uncorrected"]["policy"].endswith("uncorrected") and compare["corrected"]["policy"].endswith("corrected")
     assert pooled["table"]["joint_mae"]["uncorrected"] == compare["table"]["joint_mae"]["uncorrected"] > 0
+    shorter = min(compare[side]["pooled"]["frames"] for side in ("uncorrected", "corrected"))
+    assert compare["matched"]["frames"] == shorter, "one clip: the frames both teachers ran"
+    assert pooled["matched"]["table"]["foot_slip"]["uncorrected"] == compare["matched"]["table"]["foot_slip"]["uncorrected"]
     stamp = (out / "seed4" / "corrected" / "checkpoint.pt").stat().st_mtime_ns
     again = run_ablation(cfg, clips, held, out, ablation, progress=False, log=lambda *_: None)
     assert (out / "seed4" / "corrected" / "checkpoint.pt").stat().st_mtime_ns == stamp, "done teachers are kept"
@@ -150,7 +189,7 @@ def test_report_renders_the_pooled_table(tmp_path):
               "stages": {"ablation": {"seconds": 1.0, "figures": pooled}}}
     write_report(report, tmp_path, media=False)
     text = (tmp_path / "report.md").read_text()
-    assert "## Reference ablation" in text and "| Joint MAE (deg) | 10 | 7 | +30.0 % | +30.0 % | +17.4 % | met |" in text
+    assert "## Reference ablation" in text and "| Joint MAE (deg) | 10 | 7 | +30.0 % | +30.0 % | — | +17.4 % | met |" in text
     assert "| Falls (of 3) | 3 | 1 |" in text
     assert "| Feet near the ground (share; reference 0.6) | 0.9 | 0.8 |" in text
     assert "| Foot slip, the authors' soft contact weight (cm/s) | 5 | 4 |" in text

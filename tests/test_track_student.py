@@ -112,7 +112,7 @@ def test_export_torchscript_equals_library_model(runs, tmp_path):
     assert layout["format"]["model"] == "torchscript" and layout["input_dim"] == x.shape[-1]
 
 
-def test_eval_tracker_metrics_video_and_compare(runs, tmp_path):
+def test_eval_tracker_metrics_video_and_compare(runs, tmp_path, capsys):
     from xmorph.spec import load_robot
     from xmorph.track.evaluate import TABLE2, compare_trackers, evaluate_tracker
     from xmorph.track.reference import synthetic_clip
@@ -134,6 +134,15 @@ def test_eval_tracker_metrics_video_and_compare(runs, tmp_path):
     c = compare_trackers(run, run, refs, randomise=True)                         # same tracker: 0 % improvement
     assert c["table"]["joint_mae"]["improvement_pct"] == pytest.approx(0.0, abs=1e-9)
     assert c["table"]["joint_mae"]["paper_improvement_pct"] == 17.4 and "goal_met" in c["table"]["foot_slip"]
+    assert c["matched"]["frames"] == c["corrected"]["pooled"]["frames"], "the same tracker runs as long both times"
+    assert c["matched"]["table"]["foot_slip"]["improvement_pct"] == pytest.approx(0.0, abs=1e-9)
+    from xmorph.cli import main
+
+    capsys.readouterr()
+    assert main(["eval", "tracker", "--compare", str(run), str(run), "--refs", str(refs), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["matched"]["frames"] == out["uncorrected"]["pooled"]["frames"] > 0
+    assert main(["eval", "tracker", "--compare", str(run), str(run), "--refs", str(refs)]) == 0
 
 
 def test_cli(runs, tmp_path, capsys):

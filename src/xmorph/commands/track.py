@@ -106,6 +106,8 @@ def cmd_eval_tracker(args) -> int:
         table.add_row("Uncorrected refs", *[_fmt(rows[k]["uncorrected"]) for k in TABLE2])
         table.add_row("Corrected refs", *[_fmt(rows[k]["corrected"]) for k in TABLE2])
         table.add_row("Rel. improvement", *[_fmt(rows[k]["improvement_pct"], 1) + "%" for k in TABLE2])
+        both = result["matched"]["table"]
+        table.add_row("  frames both ran", *[_fmt(both[k]["improvement_pct"], 1) + "%" for k in TABLE2])
         table.add_row("paper (Yuna) corrected", *[_fmt(rows[k]["paper_corrected"]) for k in TABLE2])
         table.add_row("paper rel. improvement", *[_fmt(rows[k]["paper_improvement_pct"], 1) + "%" for k in TABLE2])
         table.add_row("goal met", *[("yes" if rows[k]["goal_met"] else "no") if "goal_met" in rows[k] else "" for k in TABLE2])
@@ -163,12 +165,15 @@ def cmd_eval_ablation(args) -> int:
                         f"{result['falls']['uncorrected']} / {result['falls']['corrected']} of {result['episodes']}, "
                         f"feet near the ground {_fmt(near['uncorrected'], 2)} / {_fmt(near['corrected'], 2)} "
                         f"(reference {_fmt(near['reference'], 2)})")
-    for col in ("metric", "uncorrected-trained", "corrected-trained", "improvement", "per pair", "paper", "goal"):
+    both = result.get("matched", {}).get("table", {})
+    for col in ("metric", "uncorrected-trained", "corrected-trained", "improvement", "per pair", "frames both ran",
+                "paper", "goal"):
         table.add_column(col, justify="left" if col == "metric" else "right")
     for k in TABLE2:
         r = result["table"][k]
         table.add_row(f"{TABLE2_NAMES[k]} ({TRACKING_UNITS[k]})", _fmt(r["uncorrected"]), _fmt(r["corrected"]),
                       f"{_fmt(r['improvement_pct'], 1)} %", " / ".join(f"{x:+.1f}" for x in r["per_pair_pct"]),
+                      f"{_fmt(both[k]['improvement_pct'], 1)} %" if k in both else "—",
                       f"{r['paper_improvement_pct']:.1f} %",
                       ("met" if r["goal_met"] else "not met") if "goal_met" in r else "")
     emit(result, args.json, table)

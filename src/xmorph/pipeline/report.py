@@ -46,25 +46,28 @@ TABLE2 = [("joint_mae", "Joint MAE (deg)"), ("root_vel_rmse", "Root vel. RMSE (m
 
 def ablation_table(pooled: dict) -> list[str]:
     """Markdown rows of the pooled reference ablation (:func:`xmorph.track.ablation.pool_pairs`)."""
-    rows = ["| metric | uncorrected-trained | corrected-trained | improvement | per pair (mean ± 95 %) | paper | goal |",
-            "|---|---|---|---|---|---|---|"]
+    rows = ["| metric | uncorrected-trained | corrected-trained | improvement | per pair (mean ± 95 %) | "
+            "improvement, frames both ran | paper | goal |",
+            "|---|---|---|---|---|---|---|---|"]
+    both = pooled.get("matched", {}).get("table", {})
     for key, label in TABLE2:
         if key not in pooled["table"]:
             continue
         r = pooled["table"][key]
         half = f" ± {r['per_pair_ci95_pct']:.1f}" if math.isfinite(r["per_pair_ci95_pct"]) else ""
         pair = f"{r['per_pair_mean_pct']:+.1f}{half} %"
+        matched = f"{both[key]['improvement_pct']:+.1f} %" if key in both else "—"
         goal = ("met" if r["goal_met"] else "not met") if "goal_met" in r else ""
         rows.append(f"| {label} | {_fmt(r['uncorrected'])} | {_fmt(r['corrected'])} | {r['improvement_pct']:+.1f} % | "
-                    f"{pair} | {r['paper_improvement_pct']:+.1f} % | {goal} |")
+                    f"{pair} | {matched} | {r['paper_improvement_pct']:+.1f} % | {goal} |")
     falls = pooled["falls"]
-    rows.append(f"| Falls (of {pooled['episodes']}) | {falls['uncorrected']} | {falls['corrected']} | | | | |")
+    rows.append(f"| Falls (of {pooled['episodes']}) | {falls['uncorrected']} | {falls['corrected']} | | | | | |")
     if "feet" in pooled:
         near, soft = pooled["feet"]["near_ground_share"], pooled["feet"]["foot_slip_soft"]
         rows.append(f"| Feet near the ground (share; reference {_fmt(near['reference'])}) | {_fmt(near['uncorrected'])} | "
-                    f"{_fmt(near['corrected'])} | | | | |")
+                    f"{_fmt(near['corrected'])} | | | | | |")
         rows.append(f"| Foot slip, the authors' soft contact weight (cm/s) | {_fmt(soft['uncorrected'])} | "
-                    f"{_fmt(soft['corrected'])} | | | | |")
+                    f"{_fmt(soft['corrected'])} | | | | | |")
     return rows
 
 

@@ -24,7 +24,7 @@ from pathlib import Path
 from xmorph.errors import SpecError, XMorphError
 from xmorph.spec.config import apply_mapping
 from xmorph.spec.yaml_io import write_text_atomic
-from xmorph.track.evaluate import GOAL_KEYS, PAPER_TABLE2, TABLE2, compare_trackers
+from xmorph.track.evaluate import TABLE2, compare_trackers, improvement_rows
 
 SIDES = ("uncorrected", "corrected")
 SUMMARY = "summary.json"     # in a teacher's folder once it finished its iterations
@@ -153,25 +153,14 @@ def pool_pairs(pairs: dict) -> dict:
     ((A − B) / A, %), each pair's own improvement and their mean with its 95 % t-interval half-width;
     ``goal_met`` (joint MAE, yaw rate, foot slip) compares the improvement of the means with the paper's.
     Falls and clips are summed over the pairs. ``feet``: each side's mean ``near_ground_share`` (and the
-    reference's) and ``foot_slip_soft`` (:mod:`xmorph.metrics.tracking`), which say how to read the foot slip."""
+    reference's) and ``foot_slip_soft`` (:mod:`xmorph.metrics.tracking`), which say how to read the foot slip.
+    ``matched`` (when every pair has one): the same table over the frames both teachers of a pair ran."""
     from xmorph.metrics.stats import mean_ci
 
     if not pairs:
         raise ValueError("pool_pairs: no pair to pool")
-    table = {}
-    for k in TABLE2:
-        a = [p["table"][k]["uncorrected"] for p in pairs.values()]
-        b = [p["table"][k]["corrected"] for p in pairs.values()]
-        ma, mb = mean_ci(a)[0], mean_ci(b)[0]
-        rel = 100.0 * (ma - mb) / ma if ma and math.isfinite(ma) and math.isfinite(mb) else math.nan
-        per_pair = [p["table"][k]["improvement_pct"] for p in pairs.values()]
-        mean_pair, half = mean_ci(per_pair)
-        pu, pc, pr = PAPER_TABLE2[k]
-        table[k] = {"uncorrected": ma, "corrected": mb, "improvement_pct": rel, "per_pair_pct": per_pair,
-                    "per_pair_mean_pct": mean_pair, "per_pair_ci95_pct": half, "paper_uncorrected": pu,
-                    "paper_corrected": pc, "paper_improvement_pct": pr,
-                    "better_than_paper_corrected": bool(math.isfinite(mb) and mb < pc),
-                    **({"goal_met": bool(math.isfinite(rel) and rel >= pr)} if k in GOAL_KEYS else {})}
+    table = _pool_table([p["table"] for p in pairs.values()])
+
     def side_mean(side, key):                      # older compare.json files lack the foot keys: NaN
         return mean_ci([p[side]["pooled"].get(key, math.nan) for p in pairs.values()])[0]
 
@@ -179,11 +168,29 @@ def pool_pairs(pairs: dict) -> dict:
             "foot_slip_soft": {side: side_mean(side, "foot_slip_soft") for side in SIDES}}
     feet["near_ground_share"]["reference"] = side_mean(SIDES[1], "ref_near_ground_share")
     first = next(iter(pairs.values()))
+    # the frames both teachers of a pair ran (compare.json files written before it lack it)
+    matched = ({"matched": {"table": _pool_table([p["matched"]["table"] for p in pairs.values()]),
+                            "frames": sum(p["matched"]["frames"] for p in pairs.values())}}
+               if all("matched" in p for p in pairs.values()) else {})
     falls = {side: sum(p["falls"][side] for p in pairs.values()) for side in SIDES}
     clips = sum(p[SIDES[0]]["pooled"]["clips"] for p in pairs.values())
     return {"robot": first["robot"], "refs": first["refs"], "randomise": first["randomise"],
             "seeds": [int(s) for s in pairs], "table": table, "falls": falls, "episodes": clips,
-            "feet": feet}
+            "feet": feet, **matched}
+
+
+def _pool_table(tables: list[dict]) -> dict:
+    """:func:`~xmorph.track.evaluate.improvement_rows` of each side's mean over the pairs' ``tables``, with
+    each pair's own improvement (``per_pair_pct``) and their mean and 95 % t-interval half-width."""
+    from xmorph.metrics.stats import mean_ci
+
+    means = {side: {k: mean_ci([t[k][side] for t in tables])[0] for k in TABLE2} for side in SIDES}
+    out = improvement_rows(means["uncorrected"], means["corrected"])
+    for k in TABLE2:
+        per_pair = [t[k]["improvement_pct"] for t in tables]
+        mean_pair, half = mean_ci(per_pair)
+        out[k] |= {"per_pair_pct": per_pair, "per_pair_mean_pct": mean_pair, "per_pair_ci95_pct": half}
+    return out
 
 
 __all__ = ["AblationConfig", "SIDES", "evaluate_ablation", "pool_pairs", "run_ablation", "side_config", "train_side"]

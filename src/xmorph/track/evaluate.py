@@ -20,7 +20,7 @@ from __future__ import annotations
 import copy
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import torch
@@ -312,10 +312,8 @@ def windows(clips: list[MotionClip], window_s: float) -> list[MotionClip]:
     return out
 
 
-def evaluate_tracker(run, refs=None, randomise: bool = False, recipe=None, profile=None, seed: int = 0,
-                     skip_start_s: float = 0.0, skip_end_s: float = 0.0, video: str | Path | None = None,
-                     video_size: tuple[int, int] = (320, 240), window_s: float = 0.0) -> dict:
-    """Table 2 metrics of the tracker ``run`` on ``refs`` (see the module docstring)."""
+def _policy_rollouts(run, refs, randomise: bool, recipe, profile, seed: int, window_s: float):
+    """(policy, spec, refs description, rollouts) of the tracker ``run`` on ``refs``."""
     from xmorph.spec import load_robot
 
     policy = load_policy(run, recipe, profile)
@@ -323,12 +321,37 @@ def evaluate_tracker(run, refs=None, randomise: bool = False, recipe=None, profi
     clips, source = load_refs(refs, policy.cfg, spec)
     if window_s > 0:
         clips = windows(clips, window_s)
-    ros = rollout(policy, clips, randomise=randomise, seed=seed)
-    result = {"policy": str(run), "kind": policy.kind, "robot": spec.name, "refs": source, "randomise": randomise,
-              "prior": 0.0, "window_s": window_s, **score(ros, spec, skip_start_s, skip_end_s)}
+    return policy, spec, source, rollout(policy, clips, randomise=randomise, seed=seed)
+
+
+def _result(run, policy, spec, source: str, randomise: bool, window_s: float, scored: dict) -> dict:
+    return {"policy": str(run), "kind": policy.kind, "robot": spec.name, "refs": source, "randomise": randomise,
+            "prior": 0.0, "window_s": window_s, **scored}
+
+
+def evaluate_tracker(run, refs=None, randomise: bool = False, recipe=None, profile=None, seed: int = 0,
+                     skip_start_s: float = 0.0, skip_end_s: float = 0.0, video: str | Path | None = None,
+                     video_size: tuple[int, int] = (320, 240), window_s: float = 0.0) -> dict:
+    """Table 2 metrics of the tracker ``run`` on ``refs`` (see the module docstring)."""
+    policy, spec, source, ros = _policy_rollouts(run, refs, randomise, recipe, profile, seed, window_s)
+    result = _result(run, policy, spec, source, randomise, window_s, score(ros, spec, skip_start_s, skip_end_s))
     if video:
         result["video"] = write_best_worst(ros, video, size=video_size)
     return result
+
+
+def common_frames(a: list[Rollout], b: list[Rollout]) -> tuple[list[Rollout], list[Rollout]]:
+    """The rollouts of two trackers on the same clips, each pair cut to the frames both ran (the shorter
+    survival). Scored, they compare the trackers on the same reference frames: a tracker that falls early on
+    a hard clip no longer leaves the hard part out of its own metrics only."""
+    if [r.name for r in a] != [r.name for r in b]:
+        raise XMorphError("common_frames: the two trackers ran different clips")
+    out_a, out_b = [], []
+    for x, y in zip(a, b):
+        n = min(x.executed.num_frames, y.executed.num_frames)
+        for r, out in ((x, out_a), (y, out_b)):
+            out.append(replace(r, reference=r.reference.slice(0, n), executed=r.executed.slice(0, n), metrics={}))
+    return out_a, out_b
 
 
 def write_best_worst(rollouts: list[Rollout], out: str | Path, size: tuple[int, int] = (320, 240)) -> dict:
@@ -373,23 +396,36 @@ def write_best_worst(rollouts: list[Rollout], out: str | Path, size: tuple[int, 
 
 
 # ----------------------------------------------------------------------------------------- ablation
-def compare_trackers(run_a, run_b, refs=None, randomise: bool = False, seed: int = 0, skip_start_s: float = 0.0,
-                     skip_end_s: float = 0.0, recipe=None, profile=None, window_s: float = 0.0) -> dict:
-    """Paper Table 2 layout: tracker A (uncorrected references) vs B (corrected), same reference stream.
-
-    Relative improvement = (A − B) / A; ``goal_met`` compares it with the paper's (joint MAE, yaw rate, foot slip)."""
-    a = evaluate_tracker(run_a, refs, randomise, recipe, profile, seed, skip_start_s, skip_end_s, window_s=window_s)
-    b = evaluate_tracker(run_b, refs, randomise, recipe, profile, seed, skip_start_s, skip_end_s, window_s=window_s)
-    if a["robot"] != b["robot"]:
-        raise XMorphError(f"--compare: {run_a} tracks {a['robot']}, {run_b} {b['robot']}")
+def improvement_rows(a: dict, b: dict) -> dict:
+    """Per Table 2 metric: the pooled values of tracker A (uncorrected references) and B (corrected), the
+    relative improvement (A − B) / A (%), the paper's row and, for :data:`GOAL_KEYS`, ``goal_met``."""
     rows = {}
     for k in TABLE2:
-        va, vb = a["pooled"][k], b["pooled"][k]
+        va, vb = a[k], b[k]
         rel = 100.0 * (va - vb) / va if va and math.isfinite(va) and math.isfinite(vb) else float("nan")
         pu, pc, pr = PAPER_TABLE2[k]
         rows[k] = {"uncorrected": va, "corrected": vb, "improvement_pct": rel, "paper_uncorrected": pu,
                    "paper_corrected": pc, "paper_improvement_pct": pr,
                    "better_than_paper_corrected": bool(math.isfinite(vb) and vb < pc),
                    **({"goal_met": bool(math.isfinite(rel) and rel >= pr)} if k in GOAL_KEYS else {})}
-    return {"uncorrected": a, "corrected": b, "table": rows, "robot": a["robot"], "refs": a["refs"],
-            "randomise": randomise, "falls": {"uncorrected": a["pooled"]["falls"], "corrected": b["pooled"]["falls"]}}
+    return rows
+
+
+def compare_trackers(run_a, run_b, refs=None, randomise: bool = False, seed: int = 0, skip_start_s: float = 0.0,
+                     skip_end_s: float = 0.0, recipe=None, profile=None, window_s: float = 0.0) -> dict:
+    """Paper Table 2 layout: tracker A (uncorrected references) vs B (corrected), same reference stream.
+
+    ``table``: :func:`improvement_rows` over all the frames each tracker ran. ``matched``: the same over the
+    frames both ran (:func:`common_frames`) — on clips where one tracker falls early, the other's metrics
+    otherwise also cover the part the first never reached."""
+    pa, spec, source, ra = _policy_rollouts(run_a, refs, randomise, recipe, profile, seed, window_s)
+    pb, spec_b, _, rb = _policy_rollouts(run_b, refs, randomise, recipe, profile, seed, window_s)
+    if spec.name != spec_b.name:
+        raise XMorphError(f"--compare: {run_a} tracks {spec.name}, {run_b} {spec_b.name}")
+    a = _result(run_a, pa, spec, source, randomise, window_s, score(ra, spec, skip_start_s, skip_end_s))
+    b = _result(run_b, pb, spec, source, randomise, window_s, score(rb, spec, skip_start_s, skip_end_s))
+    ca, cb = (score(r, spec, skip_start_s, skip_end_s)["pooled"] for r in common_frames(ra, rb))
+    return {"uncorrected": a, "corrected": b, "table": improvement_rows(a["pooled"], b["pooled"]),
+            "matched": {"table": improvement_rows(ca, cb), "frames": ca["frames"]}, "robot": spec.name,
+            "refs": source, "randomise": randomise,
+            "falls": {"uncorrected": a["pooled"]["falls"], "corrected": b["pooled"]["falls"]}}
