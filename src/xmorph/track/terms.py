@@ -202,7 +202,8 @@ def world_foot_pos_imitation(env, sigma: float = 0.3) -> torch.Tensor:
 def foot_height_imitation(env, sigma: float = 0.14) -> torch.Tensor:
     """exp(−Σ_feet (z_foot − z_ref)² / σ²), world foot heights (m): the authors' DecAP tracker's
     ``imitate_foot_height`` (exp(−50 Σ dz²) on Go2 ≈ σ 0.14). Table 13 has no such term and no recipe uses it:
-    at weight 1 it did not stop the Go2 teachers keeping their feet on the floor (docs/tracking.md)."""
+    at weight 1, with σ 0.14 or 0.05, it did not stop the Go2 teachers keeping their feet on the floor
+    (docs/tracking.md, "Reading foot slip")."""
     k = env.num_feet
     return _kernel((env.s.points_w[:, :k, 2] - env.ref("points_w")[:, :k, 2]).square().sum(-1), sigma)
 
@@ -213,7 +214,8 @@ def swing_clearance(env, height: float = 0.05, speed: float = 0.3, sigma: float 
     v_xy its horizontal world speed (m/s). A foot that moves over the floor lower than ``height`` costs; a still
     foot or one that clears ``height`` does not, so feet may stand or step but not shuffle (Isaac Lab's Spot
     ``foot_clearance``, made one-sided). Table 13 has no such term and no recipe uses it: at weight 1 the Go2
-    teachers slid their feet less instead of stepping (docs/tracking.md, "Reading foot slip")."""
+    teachers slid their feet less instead of stepping, and on planted references the corrected-trained one
+    still slipped twice as much as the raw-trained one (docs/tracking.md, "Reading foot slip")."""
     k = env.num_feet
     sole = env.s.points_w[:, :k, 2] - env.foot_offsets
     cost = clearance_shortfall(sole, env.s.points_vel_w[:, :k, :2].norm(dim=-1), height, speed)
