@@ -87,6 +87,31 @@ def test_stages_selection_needs_upstream(fake_pipeline, tmp_path):
     assert runner.plan(None, "b") == ["b", "c"]
 
 
+def test_from_reruns_the_stage_and_everything_after_it(fake_pipeline, tmp_path):
+    out = tmp_path / "run"
+    for _ in range(2):
+        try:
+            runner.run_pipeline(str(fake_pipeline), out=out, log=lambda *_: None)
+        except KeyboardInterrupt:
+            pass
+    before = len(CALLS)
+    runner.run_pipeline(str(fake_pipeline), out=out, from_stage="b", log=lambda *_: None)
+    assert CALLS[before:] == [("b", False), ("c", False)], "a cached; b and c afresh, not resumed"
+
+
+def test_dry_run_says_what_would_run_and_runs_nothing(fake_pipeline, tmp_path):
+    out = tmp_path / "run"
+    states = lambda **kw: [r["state"] for r in runner.dry_run(str(fake_pipeline), out=out, **kw)]
+    assert states() == ["run", "run", "run"] and not out.exists()
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_pipeline(str(fake_pipeline), out=out, log=lambda *_: None)   # a done, b killed midway
+    calls = len(CALLS)
+    assert states() == ["cached", "resume", "run"]
+    assert states(stages=["c"]) == ["cached", "skip", "needs b"]
+    assert states(from_stage="a") == ["rerun", "rerun", "run"]
+    assert len(CALLS) == calls, "a dry run runs no stage"
+
+
 def test_real_stage_list_is_ordered():
     names = [s.name for s in stages.STAGES]
     for i, s in enumerate(stages.STAGES):
@@ -119,3 +144,13 @@ def test_library_held_out_must_be_a_fraction(tmp_path):
     recipe.write_text(yaml.safe_dump({"name": "r", "task": "go2_locomotion", "library": {"held_out": 1.5}}))
     with pytest.raises(SpecError, match="library.held_out"):
         load_recipe(recipe)
+
+
+def test_cli_dry_run_prints_the_stage_folders(tmp_path, capsys):
+    from xmorph.cli import main
+
+    assert main(["run", "go2_locomotion", "--profile", "smoke", "--out", str(tmp_path / "run"), "--dry-run", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["stages"]
+    assert [r["stage"] for r in rows][:2] == ["library", "retarget_train"] and rows[0]["state"] == "run"
+    assert rows[-1]["stage"] == "ablation" and rows[-1]["state"] == "skip", "ablation runs only when named"
+    assert not (tmp_path / "run").exists()

@@ -175,6 +175,18 @@ def test_swing_clearance_costs_only_low_moving_feet():
     assert clear(e, height=0.05, sigma=0.05)[0] == pytest.approx(math.exp(-1.0), rel=1e-5)
 
 
+def test_near_ground_slip_counts_low_moving_feet_touching_or_not():
+    e = _fake_env()
+    slip = T.REWARDS["near_ground_slip"]
+    e.s.points_w[:, :, 2] = 0.0                                        # every sole on the floor, still
+    assert slip(e).tolist() == [0.0, 0.0]
+    e.s.points_vel_w[:, 0] = torch.tensor([0.3, 0.4, 2.0])            # foot 0 glides at 0.5 m/s (vertical ignored)
+    e.s.points_w[1, 0, 2] = 0.025                                      # world 1: 2.5 cm up, not touching
+    assert slip(e, sigma=0.025).tolist() == pytest.approx([0.5, 0.5 * math.exp(-1.0)], rel=1e-5)
+    e.s.points_w[1, 0, 2] = 0.10                                       # lifted clear: almost free
+    assert slip(e, sigma=0.025)[1] < 1e-6
+
+
 def test_contact_match_counts_feet_on_the_reference_schedule():
     e = _fake_env(k=4)                                                 # reference: every foot down
     match = T.REWARDS["contact_match"]

@@ -11,6 +11,8 @@ def cmd_run(args) -> int:
     from xmorph.pipeline.runner import run_pipeline
 
     stages = [s for s in (args.stages or "").split(",") if s] or None
+    if args.dry_run:
+        return _dry_run(args, stages)
     report = run_pipeline(args.recipe, args.profile, args.out, stages, args.from_stage, progress=not args.json,
                           log=(lambda *_: None) if args.json else console.print)
     table = Table(title=f"{report['recipe']} → {report['out']}")
@@ -25,6 +27,19 @@ def cmd_run(args) -> int:
     return 0
 
 
+def _dry_run(args, stages) -> int:
+    from xmorph.pipeline.runner import dry_run
+
+    rows = dry_run(args.recipe, args.profile, args.out, stages, args.from_stage)
+    table = Table(title=f"xmorph run {args.recipe} (dry run: nothing runs)")
+    for col in ("stage", "state", "folder"):
+        table.add_column(col)
+    for row in rows:
+        table.add_row(row["stage"], row["state"], row["dir"])
+    emit({"recipe": args.recipe, "profile": args.profile, "stages": rows}, args.json, table)
+    return 0
+
+
 def register(sub) -> None:
     from xmorph.pipeline.stages import STAGES
 
@@ -35,5 +50,7 @@ def register(sub) -> None:
     p.add_argument("--stages", help=f"comma-separated subset of: {', '.join(s.name for s in STAGES if not s.optional)}; "
                    f"only when named: {', '.join(s.name for s in STAGES if s.optional)}")
     p.add_argument("--from", dest="from_stage", help="re-run this stage afresh and everything after it")
+    p.add_argument("--dry-run", action="store_true",
+                   help="print each stage's folder and whether it would be cached, resumed, run or rerun; run nothing")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_run)

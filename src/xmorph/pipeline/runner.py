@@ -55,20 +55,59 @@ def plan(selected: list[str] | None, from_stage: str | None) -> list[str]:
     return names
 
 
+def default_out(recipe: Recipe, profile: str | None, out: str | Path | None) -> Path:
+    """The run directory: ``out``, or ``runs/<recipe>-<profile>``."""
+    return Path(out or Path("runs") / f"{recipe.name}-{profile or 'default'}")
+
+
+def stage_dirs(recipe: Recipe, out: Path) -> tuple[dict[str, str], dict[str, Path]]:
+    """Every stage's hash and folder ``OUT/<stage>-<hash8>``, in pipeline order."""
+    hashes: dict[str, str] = {}
+    for stage in STAGES:
+        hashes[stage.name] = stage_hash(recipe, stage, hashes)
+    return hashes, {name: out / f"{name}-{h[:8]}" for name, h in hashes.items()}
+
+
+def dry_run(recipe_name: str, profile: str | None = None, out: str | Path | None = None,
+            stages: list[str] | None = None, from_stage: str | None = None) -> list[dict]:
+    """What ``run_pipeline`` would do, touching nothing: per stage its folder and ``state`` — ``cached`` (done),
+    ``resume`` (a folder without stage.json), ``run`` (no folder yet), ``rerun`` (``--from``: its folder is
+    deleted first), ``needs …`` (an input is neither done nor run) or ``skip`` (not selected). For a recipe
+    that changes one setting, it shows which stages it shares with a run already in OUT."""
+    recipe = load_recipe(recipe_name, profile)
+    todo = plan(stages, from_stage)
+    _, dirs = stage_dirs(recipe, default_out(recipe, profile, out))
+    rows, afresh, ready = [], False, set()
+    for stage in STAGES:
+        name, folder = stage.name, dirs[stage.name]
+        afresh = afresh or (name in todo and name == from_stage)
+        missing = [n for n in stage.needs if n not in ready]
+        if name not in todo:
+            state = "cached" if (folder / DONE).is_file() else "skip"
+        elif missing:
+            state = f"needs {', '.join(missing)}"
+        elif afresh:
+            state = "rerun" if folder.exists() else "run"
+        else:
+            state = "cached" if (folder / DONE).is_file() else "resume" if folder.exists() else "run"
+        if state in ("cached", "resume", "run", "rerun"):
+            ready.add(name)
+        rows.append({"stage": name, "dir": str(folder), "state": state})
+    return rows
+
+
 def run_pipeline(recipe_name: str, profile: str | None = None, out: str | Path | None = None,
                  stages: list[str] | None = None, from_stage: str | None = None, progress: bool = True,
                  log=print) -> dict:
     """Run the selected stages of ``recipe_name``; returns the report dict (also written to OUT/report.json)."""
     recipe = load_recipe(recipe_name, profile)
-    out = Path(out or Path("runs") / f"{recipe.name}-{profile or 'default'}")
+    out = default_out(recipe, profile, out)
     out.mkdir(parents=True, exist_ok=True)
     todo = plan(stages, from_stage)
-    hashes: dict[str, str] = {}
-    dirs: dict[str, Path] = {}
+    hashes, dirs = stage_dirs(recipe, out)
     results: dict[str, dict] = {}
+    afresh = False
     for stage in STAGES:
-        hashes[stage.name] = stage_hash(recipe, stage, hashes)
-        dirs[stage.name] = out / f"{stage.name}-{hashes[stage.name][:8]}"
         done_file = dirs[stage.name] / DONE
         if stage.name not in todo:
             if done_file.is_file():
@@ -77,8 +116,9 @@ def run_pipeline(recipe_name: str, profile: str | None = None, out: str | Path |
         missing = [n for n in stage.needs if not (dirs[n] / DONE).is_file()]
         if missing:
             raise XMorphError(f"stage {stage.name!r} needs {missing} — run them first (drop --stages, or add them)")
-        if from_stage == stage.name and dirs[stage.name].exists():
-            shutil.rmtree(dirs[stage.name])  # --from: start this stage afresh; later stages re-key by hash
+        afresh = afresh or stage.name == from_stage
+        if afresh and dirs[stage.name].exists():
+            shutil.rmtree(dirs[stage.name])  # --from: this stage and every later one it runs start afresh
         if done_file.is_file():
             results[stage.name] = json.loads(done_file.read_text())
             log(f"cached: {stage.name} ({dirs[stage.name].name})")

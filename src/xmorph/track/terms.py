@@ -257,6 +257,18 @@ def foot_slip(env) -> torch.Tensor:
 
 
 @reward
+def near_ground_slip(env, sigma: float = 0.025) -> torch.Tensor:
+    """Σ_feet exp(−(h/σ)²) · ‖v_xy‖ (m/s): h = the foot's sole above the floor (m), v_xy its horizontal world speed.
+    Table 2's foot slip made a reward (give a negative weight): it counts every foot near the floor, touching or
+    not, so a foot lowers it by stopping or by lifting clear of ``sigma``, never by gliding a few millimetres up
+    (``foot_slip`` counts touching feet only). Table 13 has no such term; docs/tracking.md, "Reading foot slip"."""
+    k = env.num_feet
+    sole = (env.s.points_w[:, :k, 2] - env.foot_offsets).clamp(min=0.0)
+    near = torch.exp(-(sole / sigma).square())
+    return (near * env.s.points_vel_w[:, :k, :2].norm(dim=-1)).sum(-1)
+
+
+@reward
 def impact(env) -> torch.Tensor:
     """Σ_feet touchdown · v_z² (the foot's vertical speed just before touching down)."""
     k = env.num_feet
