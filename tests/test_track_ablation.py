@@ -160,6 +160,27 @@ def test_run_ablation_trains_pairs_compares_and_resumes(tmp_path, one_thread, ca
     assert "no finished seed pair" in capsys.readouterr().err
 
 
+def test_run_ablation_compares_each_pair_before_training_the_next(tmp_path, one_thread, monkeypatch):
+    import xmorph.track.ablation as abl
+    from xmorph.track.config import load_track_config
+
+    clips, held = _inputs(tmp_path)
+    cfg = load_track_config("recipes/go2_locomotion.yaml", overrides=TINY)
+    out = tmp_path / "abl"
+    train = abl.train_side
+
+    def killed_at_seed_5(side_cfg, files, folder, progress=True):
+        if "seed5" in folder:
+            raise KeyboardInterrupt                                  # the run is killed when pair 2 starts
+        return train(side_cfg, files, folder, progress)
+
+    monkeypatch.setattr(abl, "train_side", killed_at_seed_5)
+    with pytest.raises(KeyboardInterrupt):
+        run_ablation(cfg, clips, held, out, AblationConfig(seeds=[4, 5], iterations=1), progress=False, log=lambda *_: None)
+    assert (out / "seed4" / "compare.json").is_file(), "pair 1 was scored before pair 2 started"
+    assert not (out / "seed5").exists() and not (out / "ablation.json").exists()
+
+
 @pytest.mark.skipif(not __import__("os").environ.get("XMORPH_SLOW"), reason="spawned workers: ~40 s; XMORPH_SLOW=1")
 def test_run_ablation_with_two_worker_processes(tmp_path):
     from xmorph.track.config import load_track_config

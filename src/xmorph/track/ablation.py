@@ -2,8 +2,9 @@
 
 Per seed S, two privileged teachers with the same recipe, seed and PPO iteration budget — no wall-time limit,
 so a loaded machine cannot give one side more training: ``seed<S>/uncorrected`` learns the raw references of
-the training clips, ``seed<S>/corrected`` the same clips corrected. Both run on one held-out reference stream
-(:func:`xmorph.track.evaluate.compare_trackers`, written to ``seed<S>/compare.json``) and :func:`pool_pairs`
+the training clips, ``seed<S>/corrected`` the same clips corrected. Once both are done (while the next pair
+trains) they run on one held-out reference stream (:func:`xmorph.track.evaluate.compare_trackers`, written to
+``seed<S>/compare.json``) and, after the last pair, :func:`pool_pairs`
 pools the pairs into ``ablation.json``. A killed run resumes: finished teachers and comparisons are kept,
 an unfinished teacher continues from its checkpoint.
 
@@ -103,22 +104,28 @@ def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path,
     out = Path(out)
     jobs = [(side_config(track_cfg, s, cfg.iterations), [str(p) for p in train_clips[side]],
              str(out / f"seed{s}" / side)) for s in cfg.seeds for side in SIDES if not _finished(out / f"seed{s}", side)]
+
+    def compare_finished_pairs() -> None:     # each pair as soon as both its teachers are done: a kill keeps it
+        for s in cfg.seeds:
+            pair = out / f"seed{s}"
+            if all(_finished(pair, side) for side in SIDES) and not (pair / COMPARE).is_file():
+                result = _compare(pair, held_refs, cfg.randomise, cfg.window_s)
+                write_text_atomic(pair / COMPARE, json.dumps(result, indent=1, default=float))
+                log(f"ablation: seed {s} compared ({pair / COMPARE})")
+
     if jobs:
         log(f"ablation: training {len(jobs)} teacher(s), {cfg.workers} at a time")
     if cfg.workers == 1:
         for job in jobs:
             train_side(*job, progress=progress)
+            compare_finished_pairs()
     elif jobs:
         with ProcessPoolExecutor(max_workers=cfg.workers, mp_context=get_context("spawn")) as pool:
             for job, done in zip(jobs, pool.map(train_side, *zip(*jobs), [progress] * len(jobs))):
                 log(f"ablation: {job[2]} done, {done.get('iterations')} iterations")
-    pairs = {}
-    for s in cfg.seeds:
-        path = out / f"seed{s}" / COMPARE
-        if not path.is_file():
-            result = _compare(out / f"seed{s}", held_refs, cfg.randomise, cfg.window_s)
-            write_text_atomic(path, json.dumps(result, indent=1, default=float))
-        pairs[s] = json.loads(path.read_text())
+                compare_finished_pairs()
+    compare_finished_pairs()
+    pairs = {s: json.loads((out / f"seed{s}" / COMPARE).read_text()) for s in cfg.seeds}
     pooled = pool_pairs(pairs)
     write_text_atomic(out / RESULT, json.dumps(pooled, indent=1, default=float))
     return pooled
