@@ -261,7 +261,9 @@ def near_ground_slip(env, sigma: float = 0.025) -> torch.Tensor:
     """Σ_feet exp(−(h/σ)²) · ‖v_xy‖ (m/s): h = the foot's sole above the floor (m), v_xy its horizontal world speed.
     Table 2's foot slip made a reward (give a negative weight): it counts every foot near the floor, touching or
     not, so a foot lowers it by stopping or by lifting clear of ``sigma``, never by gliding a few millimetres up
-    (``foot_slip`` counts touching feet only). Table 13 has no such term; docs/tracking.md, "Reading foot slip"."""
+    (``foot_slip`` counts touching feet only). Table 13 has no such term. recipes/go2_locomotion_stepping.yaml
+    uses it at weight −0.5 with kp 40 / kd 1; with the authors' Go2 gains, or on Yuna, it did not help
+    (docs/tracking.md, "Reading foot slip")."""
     k = env.num_feet
     sole = (env.s.points_w[:, :k, 2] - env.foot_offsets).clamp(min=0.0)
     near = torch.exp(-(sole / sigma).square())
