@@ -37,6 +37,16 @@ def fake_pipeline(monkeypatch, tmp_path):
     return recipe
 
 
+def _run_to_the_end(recipe, out):
+    """Run the fake pipeline, and again after stage b's one kill: every stage done."""
+    for _ in range(2):
+        try:
+            runner.run_pipeline(str(recipe), out=out, log=lambda *_: None)
+        except KeyboardInterrupt:
+            pass
+    return out
+
+
 def test_run_cache_resume_and_report(fake_pipeline, tmp_path):
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
@@ -51,12 +61,7 @@ def test_run_cache_resume_and_report(fake_pipeline, tmp_path):
 
 
 def test_changed_config_reruns_only_affected_stages(fake_pipeline, tmp_path):
-    out = tmp_path / "run"
-    for _ in range(2):
-        try:
-            runner.run_pipeline(str(fake_pipeline), out=out, log=lambda *_: None)
-        except KeyboardInterrupt:
-            pass
+    out = _run_to_the_end(fake_pipeline, tmp_path / "run")
     before = len(CALLS)
     fake_pipeline.write_text(yaml.safe_dump({"name": "r", "task": "go2_locomotion", "library": {"source_minutes": 2.0}}))
     runner.run_pipeline(str(fake_pipeline), out=out, log=lambda *_: None)
@@ -88,12 +93,7 @@ def test_stages_selection_needs_upstream(fake_pipeline, tmp_path):
 
 
 def test_from_reruns_the_stage_and_everything_after_it(fake_pipeline, tmp_path):
-    out = tmp_path / "run"
-    for _ in range(2):
-        try:
-            runner.run_pipeline(str(fake_pipeline), out=out, log=lambda *_: None)
-        except KeyboardInterrupt:
-            pass
+    out = _run_to_the_end(fake_pipeline, tmp_path / "run")
     before = len(CALLS)
     runner.run_pipeline(str(fake_pipeline), out=out, from_stage="b", log=lambda *_: None)
     assert CALLS[before:] == [("b", False), ("c", False)], "a cached; b and c afresh, not resumed"
