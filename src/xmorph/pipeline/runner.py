@@ -68,32 +68,39 @@ def stage_dirs(recipe: Recipe, out: Path) -> tuple[dict[str, str], dict[str, Pat
     return hashes, {name: out / f"{name}-{h[:8]}" for name, h in hashes.items()}
 
 
-def dry_run(recipe_name: str, profile: str | None = None, out: str | Path | None = None,
-            stages: list[str] | None = None, from_stage: str | None = None) -> list[dict]:
-    """What ``run_pipeline`` would do, touching nothing: per stage its folder and ``state`` — ``cached`` (done),
+def stage_states(dirs: dict[str, Path], todo: list[str], from_stage: str | None) -> list[tuple[Stage, str, list[str]]]:
+    """Per stage (pipeline order) what a run would do with it, and the inputs it lacks: ``cached`` (done),
     ``resume`` (a folder without stage.json), ``run`` (no folder yet), ``rerun`` (``--from``: its folder is
-    deleted first), ``needs …`` (an input is neither done nor run) or ``skip`` (not selected). For a recipe
-    that changes one setting, it shows which stages it shares with a run already in OUT."""
-    recipe = load_recipe(recipe_name, profile)
-    todo = plan(stages, from_stage)
-    _, dirs = stage_dirs(recipe, default_out(recipe, profile, out))
+    deleted first), ``needs`` (an input is neither done nor run first) or ``skip`` (not selected, not done)."""
     rows, afresh, ready = [], False, set()
     for stage in STAGES:
-        name, folder = stage.name, dirs[stage.name]
-        afresh = afresh or (name in todo and name == from_stage)
+        folder = dirs[stage.name]
+        afresh = afresh or (stage.name in todo and stage.name == from_stage)
         missing = [n for n in stage.needs if n not in ready]
-        if name not in todo:
+        if stage.name not in todo:
             state = "cached" if (folder / DONE).is_file() else "skip"
         elif missing:
-            state = f"needs {', '.join(missing)}"
+            state = "needs"
         elif afresh:
             state = "rerun" if folder.exists() else "run"
         else:
             state = "cached" if (folder / DONE).is_file() else "resume" if folder.exists() else "run"
-        if state in ("cached", "resume", "run", "rerun"):
-            ready.add(name)
-        rows.append({"stage": name, "dir": str(folder), "state": state})
+        if state not in ("needs", "skip"):
+            ready.add(stage.name)
+        rows.append((stage, state, missing))
     return rows
+
+
+def dry_run(recipe_name: str, profile: str | None = None, out: str | Path | None = None,
+            stages: list[str] | None = None, from_stage: str | None = None) -> list[dict]:
+    """What ``run_pipeline`` would do, touching nothing: per stage its folder and :func:`stage_states`' state
+    (``needs a, b`` names the missing inputs). For a recipe that changes one setting, it shows which stages it
+    shares with a run already in OUT."""
+    recipe = load_recipe(recipe_name, profile)
+    _, dirs = stage_dirs(recipe, default_out(recipe, profile, out))
+    return [{"stage": stage.name, "dir": str(dirs[stage.name]),
+             "state": f"needs {', '.join(missing)}" if state == "needs" else state}
+            for stage, state, missing in stage_states(dirs, plan(stages, from_stage), from_stage)]
 
 
 def run_pipeline(recipe_name: str, profile: str | None = None, out: str | Path | None = None,
@@ -106,29 +113,24 @@ def run_pipeline(recipe_name: str, profile: str | None = None, out: str | Path |
     todo = plan(stages, from_stage)
     hashes, dirs = stage_dirs(recipe, out)
     results: dict[str, dict] = {}
-    afresh = False
-    for stage in STAGES:
+    for stage, state, missing in stage_states(dirs, todo, from_stage):
         done_file = dirs[stage.name] / DONE
-        if stage.name not in todo:
-            if done_file.is_file():
-                results[stage.name] = json.loads(done_file.read_text())
+        if state == "skip":
             continue
-        missing = [n for n in stage.needs if not (dirs[n] / DONE).is_file()]
-        if missing:
+        if state == "needs":
             raise XMorphError(f"stage {stage.name!r} needs {missing} — run them first (drop --stages, or add them)")
-        afresh = afresh or stage.name == from_stage
-        if afresh and dirs[stage.name].exists():
-            shutil.rmtree(dirs[stage.name])  # --from: this stage and every later one it runs start afresh
-        if done_file.is_file():
+        if state == "cached":
             results[stage.name] = json.loads(done_file.read_text())
-            log(f"cached: {stage.name} ({dirs[stage.name].name})")
+            if stage.name in todo:
+                log(f"cached: {stage.name} ({dirs[stage.name].name})")
             continue
-        resume = dirs[stage.name].exists()
+        if state == "rerun":
+            shutil.rmtree(dirs[stage.name])  # --from: this stage and every later one it runs start afresh
         dirs[stage.name].mkdir(parents=True, exist_ok=True)
-        log(f"{'resume' if resume else 'run'}: {stage.name}: {stage.help}")
+        log(f"{'resume' if state == 'resume' else 'run'}: {stage.name}: {stage.help}")
         start = time.perf_counter()
         ctx = StageContext(recipe=recipe, out=dirs[stage.name], inputs={n: dirs[n] for n in stage.needs},
-                           resume=resume, progress=progress)
+                           resume=state == "resume", progress=progress)
         figures = stage.run(ctx)
         record = {"stage": stage.name, "hash": hashes[stage.name], "seconds": round(time.perf_counter() - start, 2),
                   "figures": figures}
