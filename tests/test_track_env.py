@@ -43,6 +43,10 @@ def test_config_errors_name_key_and_valid_options():
         track_config({**base, "rewards": {"joint_pos_imitaton": 1.0}}, "r.yaml")
     with pytest.raises(SpecError, match="unknown parameter.*sigma"):
         track_config({**base, "rewards": {"joint_pos_imitation": {"weight": 1.0, "sgima": 0.2}}}, "r.yaml")
+    with pytest.raises(SpecError, match="track.rewards.near_ground_slip.sigma.*> 0"):
+        track_config({**base, "rewards": {"near_ground_slip": {"weight": -0.5, "sigma": 0.0}}}, "r.yaml")
+    with pytest.raises(SpecError, match="track.rewards.yaw_rate.sigma"):
+        track_config({**base, "rewards": {"yaw_rate": {"sigma": "wide"}}}, "r.yaml")
     with pytest.raises(SpecError, match="track.bogus"):
         track_config({**base, "bogus": 1}, "r.yaml")
 

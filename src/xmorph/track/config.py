@@ -190,6 +190,9 @@ def _terms(data: Any, table: dict, file: str, key: str, weighted: bool) -> list[
                 raise SpecError(file, f"{where}.{p}", f"unknown parameter of {name!r}",
                                 f"valid: {', '.join(allowed) or '(none)'}, plus "
                                 + ("weight, term" if weighted else "noise, term"))
+        sigma = params.get("sigma", 1.0)     # every term's sigma is a kernel or gate width it divides by
+        if isinstance(sigma, bool) or not isinstance(sigma, (int, float)) or not sigma > 0:
+            raise SpecError(file, f"{where}.sigma", f"must be a number > 0, got {sigma!r}", "e.g. sigma: 0.1")
         missing = [p for p, d in allowed.items() if d is inspect.Parameter.empty and p not in params]
         if missing:
             raise SpecError(file, where, f"missing parameter {missing[0]!r}", f"give {missing[0]}: <value>")

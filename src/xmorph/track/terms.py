@@ -162,6 +162,11 @@ def motion_id(env) -> torch.Tensor:
 
 
 # ----------------------------------------------------------------------------------------- rewards
+def _sole_heights(env) -> torch.Tensor:
+    """[N, K] each foot's contact surface above the floor (m): its point's height minus the foot radius."""
+    return env.s.points_w[:, :env.num_feet, 2] - env.foot_offsets
+
+
 def _kernel(err: torch.Tensor, sigma: float) -> torch.Tensor:
     return torch.exp(-err / (sigma * sigma))
 
@@ -217,8 +222,7 @@ def swing_clearance(env, height: float = 0.05, speed: float = 0.3, sigma: float 
     teachers slid their feet less instead of stepping, and on planted references the corrected-trained one
     still slipped twice as much as the raw-trained one (docs/tracking.md, "Reading foot slip")."""
     k = env.num_feet
-    sole = env.s.points_w[:, :k, 2] - env.foot_offsets
-    cost = clearance_shortfall(sole, env.s.points_vel_w[:, :k, :2].norm(dim=-1), height, speed)
+    cost = clearance_shortfall(_sole_heights(env), env.s.points_vel_w[:, :k, :2].norm(dim=-1), height, speed)
     return _kernel(cost.sum(-1), sigma)
 
 
@@ -265,8 +269,7 @@ def near_ground_slip(env, sigma: float = 0.025) -> torch.Tensor:
     uses it at weight −0.5 with kp 40 / kd 1; with the authors' Go2 gains, or on Yuna, it did not help
     (docs/tracking.md, "Reading foot slip")."""
     k = env.num_feet
-    sole = (env.s.points_w[:, :k, 2] - env.foot_offsets).clamp(min=0.0)
-    near = torch.exp(-(sole / sigma).square())
+    near = torch.exp(-(_sole_heights(env).clamp(min=0.0) / sigma).square())
     return (near * env.s.points_vel_w[:, :k, :2].norm(dim=-1)).sum(-1)
 
 
