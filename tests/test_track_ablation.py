@@ -15,15 +15,38 @@ TINY = {"env": {"num_envs": 4, "threads": 1},
                 "time_limit_s": 600.0, "iterations": 50}}
 
 
+def _clip(name: str, survived_s: float, slip: float, reasons=()) -> dict:
+    """One clip row of a side of a compare_trackers result (10 s clip)."""
+    return {"clip": name, "clip_s": 10.0, "survived_s": survived_s, "fell": bool(reasons), "fall_reasons": list(reasons),
+            "joint_mae": 5.0, "yaw_rate_rmse": 0.1, "foot_slip": slip, "near_ground_share": 0.8,
+            "ref_near_ground_share": 0.6}
+
+
 def _pair(a: dict, b: dict, falls=(0, 0), clips=3, near=(0.9, 0.8)) -> dict:
     """A compare_trackers result with the given per-side metrics (only what pool_pairs reads)."""
     table = {k: {"uncorrected": a[k], "corrected": b[k], "improvement_pct": 100 * (a[k] - b[k]) / a[k]} for k in TABLE2}
+    rows = [_clip(f"clip{i}", 10.0, 20.0) for i in range(clips)]
     return {"robot": "go2", "refs": "held", "randomise": False, "table": table,
             "falls": {"uncorrected": falls[0], "corrected": falls[1]},
             "uncorrected": {"pooled": {"clips": clips, "near_ground_share": near[0], "ref_near_ground_share": 0.6,
-                                       "foot_slip_soft": 5.0}},
+                                       "foot_slip_soft": 5.0}, "clips": rows},
             "corrected": {"pooled": {"clips": clips, "near_ground_share": near[1], "ref_near_ground_share": 0.6,
-                                     "foot_slip_soft": 4.0}}}
+                                     "foot_slip_soft": 4.0}, "clips": rows}}
+
+
+def test_clip_rows_put_both_teachers_of_a_clip_side_by_side():
+    one = dict.fromkeys(TABLE2, 10.0)
+    pairs = {2: _pair(one, one, clips=0), 3: _pair(one, one, clips=0)}
+    pairs[2]["uncorrected"]["clips"] = [_clip("walk", 3.2, 9.0, reasons=["base_height"]), _clip("stand", 10.0, 2.0)]
+    pairs[2]["corrected"]["clips"] = [_clip("walk", 10.0, 19.0), _clip("stand", 10.0, 1.0)]
+    pairs[3]["uncorrected"]["clips"] = pairs[3]["corrected"]["clips"] = [_clip("walk", 10.0, 15.0)]
+    rows = pool_pairs(pairs)["clips"]
+    assert [(r["seed"], r["clip"]) for r in rows] == [(2, "walk"), (2, "stand"), (3, "walk")]
+    walk = rows[0]
+    assert walk["uncorrected"]["fell"] and walk["uncorrected"]["fall_reasons"] == ["base_height"]
+    assert walk["uncorrected"]["survived_s"] == 3.2 and walk["corrected"]["survived_s"] == 10.0
+    assert (walk["uncorrected"]["foot_slip"], walk["corrected"]["foot_slip"]) == (9.0, 19.0)
+    assert walk["ref_near_ground_share"] == 0.6 and walk["clip_s"] == 10.0
 
 
 def test_pool_pairs_means_per_side_and_per_pair_interval():
@@ -156,6 +179,9 @@ def test_run_ablation_trains_pairs_compares_and_resumes(tmp_path, one_thread, ca
     capsys.readouterr()
     assert main(["eval", "ablation", str(out), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["seeds"] == [4]
+    assert main(["eval", "ablation", str(out), "--clips"]) == 0
+    printed = capsys.readouterr().out
+    assert "per clip" in printed and compare["corrected"]["clips"][0]["clip"] in printed
     assert main(["eval", "ablation", str(tmp_path / "held")]) == 1
     assert "no finished seed pair" in capsys.readouterr().err
 

@@ -177,7 +177,31 @@ def cmd_eval_ablation(args) -> int:
                       f"{r['paper_improvement_pct']:.1f} %",
                       ("met" if r["goal_met"] else "not met") if "goal_met" in r else "")
     emit(result, args.json, table)
+    if args.clips and not args.json:
+        console.print(_ablation_clip_table(result["clips"]))
     return 0
+
+
+def _ablation_clip_table(rows: list[dict]) -> Table:
+    """Per seed pair and clip: each side's survival (and why it stopped) and its figures, uncorrected-trained
+    / corrected-trained."""
+    from xmorph.track.ablation import SIDES
+
+    table = Table(title="per clip, uncorrected-trained / corrected-trained")
+    for col in ("seed", "clip", "survived (s)", "joint MAE (deg)", "yaw rate (rad/s)", "foot slip (cm/s)",
+                "near the ground (ref)"):
+        table.add_column(col, justify="left" if col == "clip" else "right")
+
+    def both(key, nd):
+        return " / ".join(_fmt(row[side][key], nd) for side in SIDES)
+
+    for row in rows:
+        survived = " / ".join(f"{row[side]['survived_s']:.1f}" + (f" {','.join(row[side]['fall_reasons'])}"
+                              if row[side]["fell"] else "") for side in SIDES)
+        table.add_row(str(row["seed"]), row["clip"], f"{survived} of {row['clip_s']:.1f}", both("joint_mae", 2),
+                      both("yaw_rate_rmse", 3), both("foot_slip", 1),
+                      f"{both('near_ground_share', 2)} ({_fmt(row['ref_near_ground_share'], 2)})")
+    return table
 
 
 def add_eval_ablation(eval_subparsers) -> None:
@@ -188,6 +212,8 @@ def add_eval_ablation(eval_subparsers) -> None:
                    "clips: another stream); default: the pairs' own compare.json")
     p.add_argument("--randomise", action="store_true", help="with --refs: domain randomisation on")
     p.add_argument("--window", type=float, default=0.0, help="with --refs: episodes of this many seconds")
+    p.add_argument("--clips", action="store_true", help="also print one row per seed pair and clip: where each "
+                   "teacher stopped and why, its joint MAE, yaw rate, foot slip and share of feet near the ground")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_eval_ablation)
 

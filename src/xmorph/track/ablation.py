@@ -183,7 +183,29 @@ def pool_pairs(pairs: dict) -> dict:
     clips = sum(p[SIDES[0]]["pooled"]["clips"] for p in pairs.values())
     return {"robot": first["robot"], "refs": first["refs"], "randomise": first["randomise"],
             "seeds": [int(s) for s in pairs], "table": table, "falls": falls, "episodes": clips,
-            "feet": feet, **matched}
+            "feet": feet, **matched, "clips": clip_rows(pairs)}
+
+
+CLIP_KEYS = ("joint_mae", "yaw_rate_rmse", "foot_slip", "near_ground_share")   # per side in :func:`clip_rows`
+
+
+def clip_rows(pairs: dict) -> list[dict]:
+    """One row per seed pair and held-out clip: where each side's teacher stopped and why, and its
+    :data:`CLIP_KEYS` on that clip (``{side: {...}}``), with the reference's ``ref_near_ground_share``.
+
+    These rows are what a pooled figure hides: a teacher that falls early is scored on the easy start of
+    the clip only, so whether one side's slip is lower because it steps or because it stopped shows here."""
+    rows = []
+    for seed, pair in pairs.items():
+        by_side = [pair[side]["clips"] for side in SIDES]
+        for per_side in zip(*by_side):
+            row = {"seed": int(seed), "clip": per_side[0]["clip"], "clip_s": per_side[0]["clip_s"],
+                   "ref_near_ground_share": per_side[1].get("ref_near_ground_share", math.nan)}
+            for side, c in zip(SIDES, per_side):
+                row[side] = {"survived_s": c["survived_s"], "fell": c["fell"], "fall_reasons": c["fall_reasons"],
+                             **{k: c.get(k, math.nan) for k in CLIP_KEYS}}
+            rows.append(row)
+    return rows
 
 
 def _pool_table(tables: list[dict]) -> dict:
@@ -200,4 +222,5 @@ def _pool_table(tables: list[dict]) -> dict:
     return out
 
 
-__all__ = ["AblationConfig", "SIDES", "evaluate_ablation", "pool_pairs", "run_ablation", "side_config", "train_side"]
+__all__ = ["AblationConfig", "CLIP_KEYS", "SIDES", "clip_rows", "evaluate_ablation", "pool_pairs", "run_ablation",
+           "side_config", "train_side"]
