@@ -189,6 +189,9 @@ def test_near_ground_slip_counts_low_moving_feet_touching_or_not():
     assert slip(e, sigma=0.025).tolist() == pytest.approx([0.5, 0.5 * math.exp(-1.0)], rel=1e-5)
     e.s.points_w[1, 0, 2] = 0.10                                       # lifted clear: almost free
     assert slip(e, sigma=0.025)[1] < 1e-6
+    k = e.num_feet                         # with an offset, each still foot on the floor earns it: lifting is not free
+    offset = slip(e, sigma=0.025, speed_offset=0.1)
+    assert offset.tolist() == pytest.approx([(0.5 - 0.1) - 0.1 * (k - 1), -0.1 * (k - 1)], abs=1e-6)
 
 
 def test_contact_match_counts_feet_on_the_reference_schedule():

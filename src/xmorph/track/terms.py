@@ -261,16 +261,20 @@ def foot_slip(env) -> torch.Tensor:
 
 
 @reward
-def near_ground_slip(env, sigma: float = 0.025) -> torch.Tensor:
-    """Σ_feet exp(−(h/σ)²) · ‖v_xy‖ (m/s): h = the foot's sole above the floor (m), v_xy its horizontal world speed.
-    Table 2's foot slip made a reward (give a negative weight): it counts every foot near the floor, touching or
-    not, so a foot lowers it by stopping or by lifting clear of ``sigma``, never by gliding a few millimetres up
-    (``foot_slip`` counts touching feet only). Table 13 has no such term. recipes/go2_locomotion_stepping.yaml
-    uses it at weight −0.5 with kp 40 / kd 1; with the authors' Go2 gains, or on Yuna, it did not help
+def near_ground_slip(env, sigma: float = 0.025, speed_offset: float = 0.0) -> torch.Tensor:
+    """Σ_feet exp(−(h/σ)²) · (‖v_xy‖ − c) (m/s): h = the foot's sole above the floor (m), v_xy its horizontal world
+    speed, c = ``speed_offset`` (m/s). Table 2's foot slip made a reward (give a negative weight): it counts every
+    foot near the floor, touching or not, so a foot lowers it by stopping or by lifting clear of ``sigma``, never
+    by gliding a few millimetres up (``foot_slip`` counts touching feet only). Table 13 has no such term.
+
+    The metric is a mean over near-ground feet, so lifting a foot clear does not lower it; with c = 0 it lowers
+    this term. c > 0 is the metric's own trade: the sum is ≤ 0 exactly when the near-ground feet average ≤ c, so a
+    foot planted still near the floor earns c and one gliding faster than c costs. recipes/go2_locomotion_stepping.yaml
+    uses c = 0 at weight −0.5 with kp 40 / kd 1; with the authors' Go2 gains, or on Yuna, c = 0 did not help
     (docs/tracking.md, "Reading foot slip")."""
     k = env.num_feet
     near = torch.exp(-(_sole_heights(env).clamp(min=0.0) / sigma).square())
-    return (near * env.s.points_vel_w[:, :k, :2].norm(dim=-1)).sum(-1)
+    return (near * (env.s.points_vel_w[:, :k, :2].norm(dim=-1) - speed_offset)).sum(-1)
 
 
 @reward
