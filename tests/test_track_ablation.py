@@ -47,6 +47,13 @@ def test_clip_rows_put_both_teachers_of_a_clip_side_by_side():
     assert walk["uncorrected"]["survived_s"] == 3.2 and walk["corrected"]["survived_s"] == 10.0
     assert (walk["uncorrected"]["foot_slip"], walk["corrected"]["foot_slip"]) == (9.0, 19.0)
     assert walk["ref_near_ground_share"] == 0.6 and walk["clip_s"] == 10.0
+    pooled = pool_pairs(pairs)
+    assert pooled["fall_reasons"] == {"uncorrected": {"base_height": 1}, "corrected": {}}
+    from xmorph.commands.track import _reasons
+    from xmorph.pipeline.report import ablation_table
+
+    assert _reasons(pooled["fall_reasons"]) == " (base_height 1 / 0)"
+    assert "| &nbsp;&nbsp;ended by base_height | 1 | 0 | | | | | |" in ablation_table(pooled)
 
 
 def test_pool_pairs_means_per_side_and_per_pair_interval():

@@ -162,7 +162,8 @@ def cmd_eval_ablation(args) -> int:
     result = evaluate_ablation(args.folder, args.refs, randomise=args.randomise, window_s=args.window)
     near = result["feet"]["near_ground_share"]
     table = Table(title=f"Reference ablation, {result['robot']}, seeds {result['seeds']}, {result['refs']}: falls "
-                        f"{result['falls']['uncorrected']} / {result['falls']['corrected']} of {result['episodes']}, "
+                        f"{result['falls']['uncorrected']} / {result['falls']['corrected']} of {result['episodes']}"
+                        f"{_reasons(result['fall_reasons'])}, "
                         f"feet near the ground {_fmt(near['uncorrected'], 2)} / {_fmt(near['corrected'], 2)} "
                         f"(reference {_fmt(near['reference'], 2)})")
     both = result.get("matched", {}).get("table", {})
@@ -180,6 +181,13 @@ def cmd_eval_ablation(args) -> int:
     if args.clips and not args.json:
         console.print(_ablation_clip_table(result["clips"]))
     return 0
+
+
+def _reasons(by_side: dict) -> str:
+    """' (root_drift 8 / 6, orientation 0 / 1)': each termination's episodes, uncorrected / corrected-trained."""
+    names = sorted(set().union(*by_side.values()))
+    parts = [f"{n} {by_side['uncorrected'].get(n, 0)} / {by_side['corrected'].get(n, 0)}" for n in names]
+    return f" ({', '.join(parts)})" if parts else ""
 
 
 def _ablation_clip_table(rows: list[dict]) -> Table:

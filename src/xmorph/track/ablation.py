@@ -181,9 +181,10 @@ def pool_pairs(pairs: dict) -> dict:
                if all("matched" in p for p in pairs.values()) else {})
     falls = {side: sum(p["falls"][side] for p in pairs.values()) for side in SIDES}
     clips = sum(p[SIDES[0]]["pooled"]["clips"] for p in pairs.values())
+    rows = clip_rows(pairs)
     return {"robot": first["robot"], "refs": first["refs"], "randomise": first["randomise"],
-            "seeds": [int(s) for s in pairs], "table": table, "falls": falls, "episodes": clips,
-            "feet": feet, **matched, "clips": clip_rows(pairs)}
+            "seeds": [int(s) for s in pairs], "table": table, "falls": falls, "fall_reasons": fall_reasons(rows),
+            "episodes": clips, "feet": feet, **matched, "clips": rows}
 
 
 CLIP_KEYS = ("joint_mae", "yaw_rate_rmse", "foot_slip", "near_ground_share")   # per side in :func:`clip_rows`
@@ -208,6 +209,17 @@ def clip_rows(pairs: dict) -> list[dict]:
     return rows
 
 
+def fall_reasons(rows: list[dict]) -> dict:
+    """``{side: {termination: episodes}}`` over :func:`clip_rows` (an episode that two terms ended counts for both):
+    a teacher that falls behind (``root_drift``) and one that falls over fail differently."""
+    out = {side: {} for side in SIDES}
+    for row in rows:
+        for side in SIDES:
+            for reason in row[side]["fall_reasons"] if row[side]["fell"] else ():
+                out[side][reason] = out[side].get(reason, 0) + 1
+    return out
+
+
 def _pool_table(tables: list[dict]) -> dict:
     """:func:`~xmorph.track.evaluate.improvement_rows` of each side's mean over the pairs' ``tables``, with
     each pair's own improvement (``per_pair_pct``) and their mean and 95 % t-interval half-width."""
@@ -222,5 +234,5 @@ def _pool_table(tables: list[dict]) -> dict:
     return out
 
 
-__all__ = ["AblationConfig", "CLIP_KEYS", "SIDES", "clip_rows", "evaluate_ablation", "pool_pairs", "run_ablation",
+__all__ = ["AblationConfig", "CLIP_KEYS", "SIDES", "clip_rows", "evaluate_ablation", "fall_reasons", "pool_pairs", "run_ablation",
            "side_config", "train_side"]
