@@ -40,15 +40,15 @@ def test_clip_rows_put_both_teachers_of_a_clip_side_by_side():
     pairs[2]["uncorrected"]["clips"] = [_clip("walk", 3.2, 9.0, reasons=["base_height"]), _clip("stand", 10.0, 2.0)]
     pairs[2]["corrected"]["clips"] = [_clip("walk", 10.0, 19.0), _clip("stand", 10.0, 1.0)]
     pairs[3]["uncorrected"]["clips"] = pairs[3]["corrected"]["clips"] = [_clip("walk", 10.0, 15.0)]
-    rows = pool_pairs(pairs)["clips"]
+    pooled = pool_pairs(pairs)
+    rows = pooled["clips"]
     assert [(r["seed"], r["clip"]) for r in rows] == [(2, "walk"), (2, "stand"), (3, "walk")]
     walk = rows[0]
     assert walk["uncorrected"]["fell"] and walk["uncorrected"]["fall_reasons"] == ["base_height"]
     assert walk["uncorrected"]["survived_s"] == 3.2 and walk["corrected"]["survived_s"] == 10.0
     assert (walk["uncorrected"]["foot_slip"], walk["corrected"]["foot_slip"]) == (9.0, 19.0)
     assert walk["ref_near_ground_share"] == 0.6 and walk["clip_s"] == 10.0
-    pooled = pool_pairs(pairs)
-    assert pooled["fall_reasons"] == {"uncorrected": {"base_height": 1}, "corrected": {}}
+    assert pooled["fall_reasons"] == {"base_height": {"uncorrected": 1, "corrected": 0}}
     from xmorph.commands.track import _reasons
     from xmorph.pipeline.report import ablation_table
 

@@ -183,10 +183,9 @@ def cmd_eval_ablation(args) -> int:
     return 0
 
 
-def _reasons(by_side: dict) -> str:
-    """' (root_drift 8 / 6, orientation 0 / 1)': each termination's episodes, uncorrected / corrected-trained."""
-    names = sorted(set().union(*by_side.values()))
-    parts = [f"{n} {by_side['uncorrected'].get(n, 0)} / {by_side['corrected'].get(n, 0)}" for n in names]
+def _reasons(by_reason: dict) -> str:
+    """' (orientation 0 / 1, root_drift 8 / 6)': each termination's episodes, uncorrected / corrected-trained."""
+    parts = [f"{name} {n['uncorrected']} / {n['corrected']}" for name, n in by_reason.items()]
     return f" ({', '.join(parts)})" if parts else ""
 
 
@@ -200,15 +199,15 @@ def _ablation_clip_table(rows: list[dict]) -> Table:
                 "near the ground (ref)"):
         table.add_column(col, justify="left" if col == "clip" else "right")
 
-    def both(key, nd):
+    def both(row, key, nd):
         return " / ".join(_fmt(row[side][key], nd) for side in SIDES)
 
     for row in rows:
         survived = " / ".join(f"{row[side]['survived_s']:.1f}" + (f" {','.join(row[side]['fall_reasons'])}"
                               if row[side]["fell"] else "") for side in SIDES)
-        table.add_row(str(row["seed"]), row["clip"], f"{survived} of {row['clip_s']:.1f}", both("joint_mae", 2),
-                      both("yaw_rate_rmse", 3), both("foot_slip", 1),
-                      f"{both('near_ground_share', 2)} ({_fmt(row['ref_near_ground_share'], 2)})")
+        table.add_row(str(row["seed"]), row["clip"], f"{survived} of {row['clip_s']:.1f}", both(row, "joint_mae", 2),
+                      both(row, "yaw_rate_rmse", 3), both(row, "foot_slip", 1),
+                      f"{both(row, 'near_ground_share', 2)} ({_fmt(row['ref_near_ground_share'], 2)})")
     return table
 
 
@@ -221,7 +220,8 @@ def add_eval_ablation(eval_subparsers) -> None:
     p.add_argument("--randomise", action="store_true", help="with --refs: domain randomisation on")
     p.add_argument("--window", type=float, default=0.0, help="with --refs: episodes of this many seconds")
     p.add_argument("--clips", action="store_true", help="also print one row per seed pair and clip: where each "
-                   "teacher stopped and why, its joint MAE, yaw rate, foot slip and share of feet near the ground")
+                   "teacher stopped and why, its joint MAE, yaw rate, foot slip and share of feet near the ground (the JSON "
+                   "always holds them, as clips)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_eval_ablation)
 

@@ -62,10 +62,8 @@ def ablation_table(pooled: dict) -> list[str]:
                     f"{pair} | {matched} | {r['paper_improvement_pct']:+.1f} % | {goal} |")
     falls = pooled["falls"]
     rows.append(f"| Falls (of {pooled['episodes']}) | {falls['uncorrected']} | {falls['corrected']} | | | | | |")
-    by_reason = pooled.get("fall_reasons", {})        # ablation.json files written before it lack it
-    for reason in sorted(set().union(*by_reason.values())) if by_reason else ():
-        rows.append(f"| &nbsp;&nbsp;ended by {reason} | {by_reason['uncorrected'].get(reason, 0)} | "
-                    f"{by_reason['corrected'].get(reason, 0)} | | | | | |")
+    for reason, n in pooled.get("fall_reasons", {}).items():     # ablation.json files written before it lack it
+        rows.append(f"| &nbsp;&nbsp;ended by {reason} | {n['uncorrected']} | {n['corrected']} | | | | | |")
     if "feet" in pooled:
         near, soft = pooled["feet"]["near_ground_share"], pooled["feet"]["foot_slip_soft"]
         rows.append(f"| Feet near the ground (share; reference {_fmt(near['reference'])}) | {_fmt(near['uncorrected'])} | "

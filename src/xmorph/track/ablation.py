@@ -210,14 +210,11 @@ def clip_rows(pairs: dict) -> list[dict]:
 
 
 def fall_reasons(rows: list[dict]) -> dict:
-    """``{side: {termination: episodes}}`` over :func:`clip_rows` (an episode that two terms ended counts for both):
-    a teacher that falls behind (``root_drift``) and one that falls over fail differently."""
-    out = {side: {} for side in SIDES}
-    for row in rows:
-        for side in SIDES:
-            for reason in row[side]["fall_reasons"] if row[side]["fell"] else ():
-                out[side][reason] = out[side].get(reason, 0) + 1
-    return out
+    """``{termination: {side: episodes}}`` over :func:`clip_rows`, terminations sorted by name, both sides always
+    present (an episode that two terms ended counts for both): a teacher that falls behind (``root_drift``) and
+    one that falls over fail differently."""
+    ended = [(side, r) for row in rows for side in SIDES if row[side]["fell"] for r in row[side]["fall_reasons"]]
+    return {name: {side: ended.count((side, name)) for side in SIDES} for name in sorted({r for _, r in ended})}
 
 
 def _pool_table(tables: list[dict]) -> dict:
