@@ -47,6 +47,10 @@ def test_config_errors_name_key_and_valid_options():
         track_config({**base, "rewards": {"near_ground_slip": {"weight": -0.5, "sigma": 0.0}}}, "r.yaml")
     with pytest.raises(SpecError, match="track.rewards.yaw_rate.sigma"):
         track_config({**base, "rewards": {"yaw_rate": {"sigma": "wide"}}}, "r.yaml")
+    with pytest.raises(SpecError, match="track.rewards.near_ground_slip.speed_offset.*expected float"):
+        track_config({**base, "rewards": {"near_ground_slip": {"weight": -0.5, "speed_offset": "0.1"}}}, "r.yaml")
+    with pytest.raises(SpecError, match="track.rewards.yaw_rate.weight.*expected float"):
+        track_config({**base, "rewards": {"yaw_rate": {"weight": "high"}}}, "r.yaml")
     with pytest.raises(SpecError, match="track.bogus"):
         track_config({**base, "bogus": 1}, "r.yaml")
 

@@ -24,7 +24,7 @@ from typing import Any
 
 from xmorph.errors import SpecError, closest
 from xmorph.plugins import loaded as loaded_plugins
-from xmorph.spec.config import apply_mapping
+from xmorph.spec.config import apply_mapping, checked_value
 from xmorph.track import terms as T
 
 
@@ -182,14 +182,16 @@ def _terms(data: Any, table: dict, file: str, key: str, weighted: bool) -> list[
         name = params.pop("term", label)
         if name not in table:
             raise SpecError(file, where, f"unknown term {name!r}", closest(str(name), sorted(table)))
-        weight = float(params.pop("weight", 1.0))
-        noise = float(params.pop("noise", 0.0))
+        weight = checked_value(params.pop("weight", 1.0), 1.0, file, f"{where}.weight")
+        noise = checked_value(params.pop("noise", 0.0), 0.0, file, f"{where}.noise")
         allowed = T.term_params(table[name])
         for p in params:
             if p not in allowed:
                 raise SpecError(file, f"{where}.{p}", f"unknown parameter of {name!r}",
                                 f"valid: {', '.join(allowed) or '(none)'}, plus "
                                 + ("weight, term" if weighted else "noise, term"))
+            if allowed[p] is not inspect.Parameter.empty:     # of its default's type (int → float allowed)
+                params[p] = checked_value(params[p], allowed[p], file, f"{where}.{p}")
         sigma = params.get("sigma", 1.0)     # every term's sigma is a kernel or gate width it divides by
         if isinstance(sigma, bool) or not isinstance(sigma, (int, float)) or not sigma > 0:
             raise SpecError(file, f"{where}.sigma", f"must be a number > 0, got {sigma!r}", "e.g. sigma: 0.1")
