@@ -216,6 +216,8 @@ def test_tracking_root_velocity_in_heading_frame(go2):
     assert tracking_metrics(ref, exe, go2)["root_vel_rmse"] == pytest.approx(0.0, abs=1e-9)
     faster = make_clip(go2, velocity=(0, 1.3, 0), yaw=math.pi / 2)
     assert tracking_metrics(ref, faster, go2)["root_vel_rmse"] == pytest.approx(0.3, rel=1e-6)
+    lagging = tracking_metrics(ref, make_clip(go2, velocity=(0.3, -0.4, 0.5)), go2)    # 0.5 m/s horizontal
+    assert (lagging["root_speed"], lagging["ref_root_speed"]) == (pytest.approx(0.5, rel=1e-6), pytest.approx(1.0, rel=1e-6))
     climbing = make_clip(go2, velocity=(1.0, 0, 0.2))
     assert tracking_metrics(ref, climbing, go2)["root_vel_rmse"] == pytest.approx(0.0, abs=1e-9)
     with_z = TrackingMetricParams(include_vertical_velocity=True)

@@ -19,7 +19,7 @@ def _clip(name: str, survived_s: float, slip: float, reasons=()) -> dict:
     """One clip row of a side of a compare_trackers result (10 s clip)."""
     return {"clip": name, "clip_s": 10.0, "survived_s": survived_s, "fell": bool(reasons), "fall_reasons": list(reasons),
             "joint_mae": 5.0, "yaw_rate_rmse": 0.1, "foot_slip": slip, "near_ground_share": 0.8,
-            "ref_near_ground_share": 0.6}
+            "ref_near_ground_share": 0.6, "root_speed": survived_s / 20.0, "ref_root_speed": 0.5}
 
 
 def _pair(a: dict, b: dict, falls=(0, 0), clips=3, near=(0.9, 0.8)) -> dict:
@@ -48,6 +48,7 @@ def test_clip_rows_put_both_teachers_of_a_clip_side_by_side():
     assert walk["uncorrected"]["survived_s"] == 3.2 and walk["corrected"]["survived_s"] == 10.0
     assert (walk["uncorrected"]["foot_slip"], walk["corrected"]["foot_slip"]) == (9.0, 19.0)
     assert walk["ref_near_ground_share"] == 0.6 and walk["clip_s"] == 10.0
+    assert (walk["uncorrected"]["root_speed"], walk["corrected"]["root_speed"], walk["ref_root_speed"]) == (0.16, 0.5, 0.5)
     assert pooled["fall_reasons"] == {"base_height": {"uncorrected": 1, "corrected": 0}}
     from xmorph.commands.track import _reasons
     from xmorph.pipeline.report import ablation_table
@@ -168,6 +169,7 @@ def test_run_ablation_trains_pairs_compares_and_resumes(tmp_path, one_thread, ca
         summary = json.loads((out / "seed4" / side / "summary.json").read_text())
         assert summary["iterations"] == 2, "the ablation's budget, not the recipe's 50 iterations"
     assert pooled["seeds"] == [4] and pooled["episodes"] == 1
+    assert math.isfinite(pooled["clips"][0]["corrected"]["root_speed"]) and pooled["clips"][0]["ref_root_speed"] > 0
     compare = json.loads((out / "seed4" / "compare.json").read_text())
     assert compare["uncorrected"]["policy"].endswith("uncorrected") and compare["corrected"]["policy"].endswith("corrected")
     assert pooled["table"]["joint_mae"]["uncorrected"] == compare["table"]["joint_mae"]["uncorrected"] > 0

@@ -18,6 +18,8 @@ does (a stepping reference keeps its feet near the ground about 60–80 % of the
 (cm/s): the executed feet's horizontal speed weighted by the paper authors' soft contact weight
 exp(−(h/σ)²) (their skating loss), h ≥ 0 the foot *point*'s height above the ground with no radius subtracted,
 σ = ``soft_contact_sigma``; a planted Go2 foot (point 2.2 cm up) weighs 0.46, one 1 cm higher 0.19.
+``root_speed`` / ``ref_root_speed`` (m/s): the executed / reference root's mean horizontal speed, which says
+whether a tracker that fell behind (``root_drift``) walked too slowly or not at all.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from xmorph.motion.clip import MotionClip
 TRACKING_UNITS = {
     "joint_mae": "deg", "root_vel_rmse": "m/s", "yaw_rate_rmse": "rad/s", "base_height_std": "cm", "foot_slip": "cm/s",
     "base_height_err_mean": "cm", "base_height_std_executed": "cm", "foot_slip_soft": "cm/s",
+    "root_speed": "m/s", "ref_root_speed": "m/s",
 }
 FPS_TOLERANCE = 1e-6
 
@@ -74,7 +77,8 @@ def tracking_metrics(reference: MotionClip, executed: MotionClip, spec,
 
     joint_error = (executed.joint_pos.double() - reference.joint_pos.double())[w]          # [W, n] rad
     axes = 3 if params.include_vertical_velocity else 2
-    velocity_error = (local_root_velocity(executed) - local_root_velocity(reference))[w, :axes]   # [W, axes] m/s
+    executed_velocity, reference_velocity = local_root_velocity(executed)[w], local_root_velocity(reference)[w]
+    velocity_error = (executed_velocity - reference_velocity)[:, :axes]                     # [W, axes] m/s
     yaw_rate_error = (yaw_rate(executed) - yaw_rate(reference))[w]                          # [W] rad/s
     executed_height = executed.root_pos.double()[w, 2]
     height_error = executed_height - reference.root_pos.double()[w, 2]                       # [W] m
@@ -95,6 +99,8 @@ def tracking_metrics(reference: MotionClip, executed: MotionClip, spec,
         "foot_slip_soft": cm * float((contact_weight * feet.speed[w]).sum() / contact_weight.sum().clamp(min=1e-12)),
         "near_ground_share": float(feet.near_ground[w].double().mean()),
         "ref_near_ground_share": float(reference_near_ground.double().mean()),
+        "root_speed": float(executed_velocity[:, :2].norm(dim=-1).mean()),
+        "ref_root_speed": float(reference_velocity[:, :2].norm(dim=-1).mean()),
         "frames": w.stop - w.start,
     }
 

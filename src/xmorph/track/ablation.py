@@ -187,12 +187,13 @@ def pool_pairs(pairs: dict) -> dict:
             "episodes": clips, "feet": feet, **matched, "clips": rows}
 
 
-CLIP_KEYS = ("joint_mae", "yaw_rate_rmse", "foot_slip", "near_ground_share")   # per side in :func:`clip_rows`
+CLIP_KEYS = ("joint_mae", "yaw_rate_rmse", "foot_slip", "near_ground_share", "root_speed")   # per side in clip_rows
+REF_CLIP_KEYS = ("ref_near_ground_share", "ref_root_speed")   # the reference's, once per row in clip_rows
 
 
 def clip_rows(pairs: dict) -> list[dict]:
     """One row per seed pair and held-out clip: where each side's teacher stopped and why, and its
-    :data:`CLIP_KEYS` on that clip (``{side: {...}}``), with the reference's ``ref_near_ground_share``.
+    :data:`CLIP_KEYS` on that clip (``{side: {...}}``), with the reference's :data:`REF_CLIP_KEYS`.
 
     These rows are what a pooled figure hides: a teacher that falls early is scored on the easy start of
     the clip only, so whether one side's slip is lower because it steps or because it stopped shows here."""
@@ -201,7 +202,7 @@ def clip_rows(pairs: dict) -> list[dict]:
         by_side = [pair[side]["clips"] for side in SIDES]
         for per_side in zip(*by_side):
             row = {"seed": int(seed), "clip": per_side[0]["clip"], "clip_s": per_side[0]["clip_s"],
-                   "ref_near_ground_share": per_side[1].get("ref_near_ground_share", math.nan)}
+                   **{k: per_side[1].get(k, math.nan) for k in REF_CLIP_KEYS}}
             for side, c in zip(SIDES, per_side):
                 row[side] = {"survived_s": c["survived_s"], "fell": c["fell"], "fall_reasons": c["fall_reasons"],
                              **{k: c.get(k, math.nan) for k in CLIP_KEYS}}
@@ -231,5 +232,5 @@ def _pool_table(tables: list[dict]) -> dict:
     return out
 
 
-__all__ = ["AblationConfig", "CLIP_KEYS", "SIDES", "clip_rows", "evaluate_ablation", "fall_reasons", "pool_pairs", "run_ablation",
-           "side_config", "train_side"]
+__all__ = ["AblationConfig", "CLIP_KEYS", "REF_CLIP_KEYS", "SIDES", "clip_rows", "evaluate_ablation", "fall_reasons",
+           "pool_pairs", "run_ablation", "side_config", "train_side"]

@@ -37,7 +37,8 @@ PAPER_TABLE2 = {"joint_mae": (6.57, 5.45, 17.4), "root_vel_rmse": (0.479, 0.413,
                 "yaw_rate_rmse": (0.896, 0.651, 27.5), "base_height_std": (2.12, 1.72, 18.7),
                 "foot_slip": (29.29, 24.30, 17.5)}
 GOAL_KEYS = ("joint_mae", "yaw_rate_rmse", "foot_slip")       # the improvement goals
-FEET_KEYS = ("near_ground_share", "ref_near_ground_share", "foot_slip_soft")   # is it stepping? (metrics.tracking)
+# how to read Table 2 (metrics.tracking): is it stepping, is it keeping up with its reference?
+READING_KEYS = ("near_ground_share", "ref_near_ground_share", "foot_slip_soft", "root_speed", "ref_root_speed")
 
 
 # ----------------------------------------------------------------------------------------- policies
@@ -278,14 +279,14 @@ def score(rollouts: list[Rollout], spec, skip_start_s: float = 0.0, skip_end_s: 
         except MetricsError:
             m = None
         if m is None:
-            m = {k: float("nan") for k in TABLE2 + FEET_KEYS} | {"frames": 0}
+            m = {k: float("nan") for k in TABLE2 + READING_KEYS} | {"frames": 0}
         ro.metrics = m
-        rows.append({"clip": ro.name, **{k: m[k] for k in TABLE2 + FEET_KEYS}, "frames": int(m["frames"]),
+        rows.append({"clip": ro.name, **{k: m[k] for k in TABLE2 + READING_KEYS}, "frames": int(m["frames"]),
                      "fell": ro.fell, "fall_reasons": ro.reasons,
                      "survived_s": (ro.executed.num_frames - 1) / ro.executed.fps, "clip_s": ro.clip_s})
     pooled = {}
     w = torch.tensor([float(r["frames"]) for r in rows], dtype=torch.float64)
-    for k in TABLE2 + FEET_KEYS:
+    for k in TABLE2 + READING_KEYS:
         v = torch.tensor([r[k] for r in rows], dtype=torch.float64)
         ok = torch.isfinite(v) & (w > 0)
         if not bool(ok.any()):
