@@ -12,6 +12,7 @@ from xmorph.metrics import (
     ReferenceMetricParams,
     TrackingMetricParams,
     foot_contact_offsets,
+    joint_errors,
     reference_metrics,
     reference_metrics_batch,
     tracking_metrics,
@@ -164,6 +165,22 @@ def test_tracking_joint_offset_2deg(g1):
     m = tracking_metrics(ref, make_clip(g1, joint_pos=q), g1)
     assert m["joint_mae"] == pytest.approx(2.0, rel=1e-9)
     assert m["root_vel_rmse"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_joint_errors_pool_frames_and_keep_the_sign(g1):
+    ref = make_clip(g1)
+    q = ref.joint_pos.numpy().copy()
+    q[:, 0] += math.radians(2.0)                                  # held 2° high
+    q[::2, 1] += math.radians(3.0)                                # every other frame 3° high
+    q[1::2, 1] -= math.radians(3.0)                               # and 3° low
+    exe = MotionClip.from_arrays(q, ref.root_pos, ref.root_quat, robot="g1", joint_names=g1.joint_names, fps=FPS)
+    e = joint_errors([(ref, exe), (ref, ref)], g1)                 # pooled with a perfect clip: half the frames
+    first, second = g1.joint_names[0], g1.joint_names[1]
+    assert (e[first]["mae"], e[first]["bias"]) == (pytest.approx(1.0), pytest.approx(1.0))
+    assert (e[second]["mae"], e[second]["bias"]) == (pytest.approx(1.5), pytest.approx(0.0, abs=1e-9))
+    assert e[g1.joint_names[2]]["mae"] == pytest.approx(0.0, abs=1e-9)
+    with pytest.raises(MetricsError, match="no clip"):
+        joint_errors([], g1)
 
 
 def test_tracking_base_height(go2):

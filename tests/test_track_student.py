@@ -5,6 +5,7 @@ import json
 import pytest
 import torch
 
+from xmorph.spec import load_robot
 from xmorph.track.config import load_track_config
 
 TINY = {"env": {"num_envs": 6, "threads": 1},
@@ -142,7 +143,9 @@ def test_eval_tracker_metrics_video_and_compare(runs, tmp_path, capsys):
     assert main(["eval", "tracker", "--compare", str(run), str(run), "--refs", str(refs), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["matched"]["frames"] == out["uncorrected"]["pooled"]["frames"] > 0
-    assert main(["eval", "tracker", "--compare", str(run), str(run), "--refs", str(refs)]) == 0
+    assert out["uncorrected"]["joints"] == out["corrected"]["joints"], "the same tracker, the same joint errors"
+    assert main(["eval", "tracker", "--compare", str(run), str(run), "--refs", str(refs), "--joints"]) == 0
+    assert "per joint" in capsys.readouterr().out
 
 
 def test_cli(runs, tmp_path, capsys):
@@ -156,6 +159,10 @@ def test_cli(runs, tmp_path, capsys):
     assert main(["eval", "tracker", "--policy", str(runs["root"] / "student"), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["kind"] == "student" and out["pooled"]["clips"] == 3     # walk, trot, turn: the tiny recipe holds none out
+    assert set(out["joints"]) == set(load_robot("go2").joint_names)
+    assert all(e["mae"] >= abs(e["bias"]) - 1e-9 for e in out["joints"].values())
+    assert main(["eval", "tracker", "--policy", str(runs["root"] / "student"), "--joints"]) == 0
+    assert "FL_calf_joint" in capsys.readouterr().out.split("per joint")[1]
 
 
 def test_student_config_errors():

@@ -112,6 +112,8 @@ def cmd_eval_tracker(args) -> int:
         table.add_row("paper rel. improvement", *[_fmt(rows[k]["paper_improvement_pct"], 1) + "%" for k in TABLE2])
         table.add_row("goal met", *[("yes" if rows[k]["goal_met"] else "no") if "goal_met" in rows[k] else "" for k in TABLE2])
         emit(result, args.json, table)
+        if args.joints and not args.json:
+            console.print(_joint_table({side: result[side]["joints"] for side in ("uncorrected", "corrected")}))
         return 0
     result = evaluate_tracker(args.policy, args.refs, video=args.video, **common)
     table = Table(title=f"{result['kind']} {result['policy']} on {result['refs']} ({result['robot']}), "
@@ -127,9 +129,26 @@ def cmd_eval_tracker(args) -> int:
                       f"{row['survived_s']:.2f}/{row['clip_s']:.2f}" + (" fell" if row["fell"] else ""))
     table.add_row("pooled", *[_fmt(result["pooled"][k]) for k in TABLE2], f"falls {result['pooled']['falls']}")
     emit(result, args.json, table)
+    if args.joints and not args.json:
+        console.print(_joint_table({result["kind"]: result["joints"]}))
     if not args.json and result.get("video"):
         console.print(f"video: {result['video']['out']} (worst | best, ghost = reference)")
     return 0
+
+
+def _joint_table(trackers: dict[str, dict]) -> Table:
+    """Per joint and tracker (``{label: result["joints"]}``): MAE and bias (mean signed error) in degrees,
+    pooled over the clips; worst first (by the last tracker's MAE)."""
+    table = Table(title="per joint, pooled over the clips (bias = mean q_exe − q_ref)")
+    table.add_column("joint")
+    for label in trackers:
+        table.add_column(f"{label} MAE (deg)", justify="right")
+        table.add_column(f"{label} bias (deg)", justify="right")
+    last = list(trackers.values())[-1]
+    for name in sorted(last, key=lambda joint: -last[joint]["mae"]):
+        table.add_row(name, *[cell for joints in trackers.values()
+                              for cell in (_fmt(joints[name]["mae"], 2), f"{joints[name]['bias']:+.2f}")])
+    return table
 
 
 def add_eval_tracker(eval_subparsers) -> None:
@@ -150,6 +169,8 @@ def add_eval_tracker(eval_subparsers) -> None:
                    "instead of the config its checkpoint holds (older teacher checkpoints: required)")
     p.add_argument("--profile", default=None)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--joints", action="store_true", help="also print each joint's MAE and bias (mean signed error), "
+                   "pooled over the clips (`joints` in the JSON)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_eval_tracker)
 

@@ -10,7 +10,7 @@ from xmorph.metrics.params import FootParams, MetricsError, ReferenceMetricParam
 _LAZY = {
     "REFERENCE_UNITS": "reference", "ReferenceSamples": "reference", "reference_metrics": "reference",
     "reference_metrics_batch": "reference", "reference_samples": "reference", "summarise_reference": "reference",
-    "TRACKING_UNITS": "tracking", "tracking_metrics": "tracking", "foot_contact_offsets": "common",
+    "TRACKING_UNITS": "tracking", "tracking_metrics": "tracking", "joint_errors": "tracking", "foot_contact_offsets": "common",
 }
 
 __all__ = ["FootParams", "MetricsError", "ReferenceMetricParams", "TrackingMetricParams", *_LAZY]

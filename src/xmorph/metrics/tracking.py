@@ -105,4 +105,23 @@ def tracking_metrics(reference: MotionClip, executed: MotionClip, spec,
     }
 
 
-__all__ = ["TRACKING_UNITS", "TrackingMetricParams", "check_pair", "measured_window", "rmse", "tracking_metrics"]
+def joint_errors(pairs: list[tuple[MotionClip, MotionClip]], spec,
+                 params: TrackingMetricParams | None = None) -> dict[str, dict[str, float]]:
+    """Per joint of ``spec``, over the measured windows of every (reference, executed) pair pooled frame by frame:
+    ``{joint: {"mae": mean |q_exe − q_ref|, "bias": mean (q_exe − q_ref)}}`` in degrees. A bias as large as the
+    MAE is a posture held off the reference (a policy that never corrects it), not noise around it."""
+    params = params or TrackingMetricParams()
+    errors = []
+    for reference, executed in pairs:
+        check_pair(reference, executed, spec)
+        w = measured_window(reference.num_frames, reference.fps, params)
+        errors.append((executed.joint_pos.double() - reference.joint_pos.double())[w])   # [W, n] rad
+    if not errors:
+        raise MetricsError("joint_errors: no clip to measure")
+    e = torch.rad2deg(torch.cat(errors))
+    return {name: {"mae": float(e[:, j].abs().mean()), "bias": float(e[:, j].mean())}
+            for j, name in enumerate(spec.joint_names)}
+
+
+__all__ = ["TRACKING_UNITS", "TrackingMetricParams", "check_pair", "joint_errors", "measured_window", "rmse",
+           "tracking_metrics"]

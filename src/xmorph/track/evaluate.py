@@ -267,9 +267,10 @@ def _run(env, base, policy, cfg, spec) -> list[Rollout]:
 
 
 def score(rollouts: list[Rollout], spec, skip_start_s: float = 0.0, skip_end_s: float = 0.0) -> dict:
-    """Per-clip Table 2 metrics (in place on the rollouts) and the pooled row."""
+    """Per-clip Table 2 metrics (in place on the rollouts), the pooled row and each joint's error pooled over
+    the clips scored (``joints``: :func:`~xmorph.metrics.tracking.joint_errors`; empty when none was)."""
     from xmorph.metrics.params import MetricsError, TrackingMetricParams
-    from xmorph.metrics.tracking import tracking_metrics
+    from xmorph.metrics.tracking import joint_errors, tracking_metrics
 
     params = TrackingMetricParams(skip_start_s=skip_start_s, skip_end_s=skip_end_s)
     rows = []
@@ -297,7 +298,8 @@ def score(rollouts: list[Rollout], spec, skip_start_s: float = 0.0, skip_end_s: 
             pooled[k] = float((w[ok] * v[ok]).sum() / w[ok].sum())
     falls = sum(r["fell"] for r in rows)
     pooled |= {"frames": int(w.sum()), "falls": falls, "fall_rate": falls / max(1, len(rows)), "clips": len(rows)}
-    return {"clips": rows, "pooled": pooled}
+    scored = [(ro.reference, ro.executed) for ro, r in zip(rollouts, rows) if r["frames"] > 0]
+    return {"clips": rows, "pooled": pooled, "joints": joint_errors(scored, spec, params) if scored else {}}
 
 
 def windows(clips: list[MotionClip], window_s: float) -> list[MotionClip]:
