@@ -4,7 +4,11 @@ The chain is read from the compiled model (``spec.robot_model``): every actuated
 origin (the spec checks it), so a body's world pose is ``parent ∘ (body_pos, body_quat) ∘ rot(axis, q − q0)``.
 Only the bodies above the requested points are computed. The Jacobian is geometric (exact):
 column j of point p is ``a_j × (p − o_j)`` for a hinge and ``a_j`` for a slide when joint j moves p.
-``tests/test_synth.py`` checks positions against :class:`xmorph.kinematics.fk.ForwardKinematics`.
+``tests/test_synth.py`` checks positions against :class:`xmorph.kinematics.fk.ForwardKinematics`, which
+builds the same tree with pytorch-kinematics: this one exists for speed, as the IK calls it up to 40 times over
+every frame. ``benchmarks/synth_kinematics.py`` (Yuna, 6000 frames, 6 feet, one thread, a loaded host): 105 ms
+for the positions, 120 ms with the Jacobian, against 339 ms for pytorch-kinematics' positions alone (Go2: 56 /
+87 / 234 ms); pytorch-kinematics has no batched multi-point Jacobian (one ``SerialChain`` per foot).
 """
 
 from __future__ import annotations
@@ -12,21 +16,11 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import torch
+from pytorch_kinematics.transforms import quaternion_to_matrix as quat_to_matrix
 
 from xmorph.errors import XMorphError
 
 DTYPE = torch.float64
-
-
-def quat_to_matrix(q: torch.Tensor) -> torch.Tensor:
-    """[..., 4] w,x,y,z → [..., 3, 3]."""
-    q = q / q.norm(dim=-1, keepdim=True)
-    w, x, y, z = q.unbind(-1)
-    return torch.stack([
-        1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
-    ], dim=-1).reshape(*q.shape[:-1], 3, 3)
 
 
 def _skew(axis: torch.Tensor) -> torch.Tensor:
