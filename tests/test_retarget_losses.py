@@ -51,6 +51,34 @@ def test_yaw_rate():
     assert L.retarget_yaw_loss(0.5 * w, w, 0.5) == 0 and L.retarget_yaw_loss(w, w, 0.5) > 0
 
 
+def test_height_mapping():
+    """Heights match as fractions of each robot's nominal height: a G1 at 86 % of 0.757 m wants a Yuna at 86 %."""
+    z_src = torch.tensor([0.757, 0.651])
+    assert L.retarget_height_loss(z_src * 0.253 / 0.757, z_src, 0.253, 0.757) < 1e-12
+    assert L.retarget_height_loss(torch.full((2,), 0.253), z_src, 0.253, 0.757) > 0
+
+
+def test_height_channel_loss_terms():
+    """With model.root_height the features carry z (C = n + 5), loss_retar_height is on and reaches the decoders'
+    height output; without it the term reads 0."""
+    task = load_task("go2_locomotion")
+    cfg = tiny_config()
+    cfg.model.root_height = True
+    net = RetargetNet(task, cfg.model)
+    loss = RetargetLoss(net, cfg.loss, 30.0)
+    ns, nt = task.source.num_joints + 5, task.target.num_joints + 5
+    td = TensorDict({("source", "features"): torch.randn(3, 16, ns), ("target", "features"): torch.randn(2, 16, nt)},
+                    batch_size=[])
+    out = loss(td)
+    assert out["loss_retar_height"] > 0 and all(torch.isfinite(out[k]) for k in L.LOSS_KEYS)
+    out["loss_retar_height"].backward()
+    assert net.decoders["target"].root_head[-1].weight.grad[4].abs().sum() > 0   # the height output row
+    plain = tiny_config()
+    td_plain = TensorDict({("source", "features"): torch.randn(3, 16, ns - 1),
+                           ("target", "features"): torch.randn(2, 16, nt - 1)}, batch_size=[])
+    assert RetargetLoss(RetargetNet(task, plain.model), plain.loss, 30.0)(td_plain)["loss_retar_height"] == 0
+
+
 def test_joint_limits():
     limits = torch.tensor([[-1.0, 1.0], [0.0, 2.0]])
     inside = torch.tensor([[0.84, 1.0], [-0.84, 1.84]])

@@ -44,6 +44,18 @@ def test_shapes_both_directions(net):
         assert td[dst, "score"].shape[:1] == (B,) and torch.isfinite(td[dst, "score"]).all()
 
 
+def test_root_height_channel_shapes():
+    task = load_task("yuna_locomotion")
+    cfg = tiny_config("yuna_locomotion").model
+    cfg.root_height = True
+    net = RetargetNet(task, cfg)
+    n_src, n_dst = task.source.num_joints, task.target.num_joints
+    assert net.feature_layout("target").size == n_dst + 5 and net.mean_target.shape == (n_dst + 5,)
+    out = net.retarget(torch.randn(2, 16, n_src + 5))
+    assert out.shape == (2, 16, n_dst + 5)
+    assert net.disc_inputs("target", out)[1].shape == (2, 16, 4)   # the discriminator sees no height
+
+
 def test_mask_follows_correspondences(net):
     task = net.task
     for side in ("source", "target"):

@@ -14,6 +14,8 @@ import torch
 
 from retarget_helpers import clip_set, synthetic_clip, tiny_config
 from xmorph.commands import retarget as cmd
+from xmorph.motion.clip import MotionClip
+from xmorph.motion.features import clip_to_features
 from xmorph.retarget.infer import load_checkpoint, retarget_clip, retarget_clips
 from xmorph.retarget.train import train
 from xmorph.spec.task import load_task
@@ -159,6 +161,30 @@ def test_inference_height_does_not_drift(task, run):
     assert float((res.root_pos[:, 2] - nominal).abs().max()) < 0.1
     plain = retarget_clip(run[0], clip, height_leak_s=0.0)
     assert torch.allclose(plain.root_pos[:, :2], res.root_pos[:, :2]) and torch.equal(plain.joint_pos, res.joint_pos)
+
+
+def test_root_height_channel_train_and_infer(task, data, tmp_path):
+    """A retargeter with model.root_height trains, logs corr_z and writes the predicted height as the root z
+    (no leaky integration), so a crouching source can lower the target."""
+    crouch = []
+    for c in data[0]:  # the source bobs down to 10 % below its nominal height
+        pos = c.root_pos.double().clone()
+        pos[:, 2] = task.source.nominal_base_height * (1 - 0.05 * (1 - torch.cos(0.2 * torch.arange(c.num_frames))))
+        crouch.append(MotionClip.from_arrays(c.joint_pos, pos, c.root_quat, robot=c.robot, joint_names=c.joint_names,
+                                             fps=c.fps, name=c.name))
+    cfg = tiny_config()
+    cfg.model.root_height = True
+    train(task, cfg, crouch, data[1], tmp_path / "run", progress=False)
+    rows = [json.loads(line) for line in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
+    assert any("corr_z" in r for r in rows) and any(r.get("loss_retar_height", 0) > 0 for r in rows)
+    net, meta = load_checkpoint(tmp_path / "run")
+    clip = crouch[0]
+    res = retarget_clip(net, clip, fps=meta["fps"])
+    x = net.normalize("source", clip_to_features(clip, net.feature_layout("source")).float())[None]
+    with torch.no_grad():
+        z = net.denormalize("target", net.retarget(x))[0, :, task.target.num_joints + 4]
+    assert torch.allclose(res.root_pos[:, 2].float(), z, atol=1e-5)
+    assert torch.equal(retarget_clip(net, clip, fps=meta["fps"], height_leak_s=0.0).root_pos, res.root_pos)
 
 
 def test_quick_profile_scales_physics_weights():

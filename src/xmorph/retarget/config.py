@@ -31,6 +31,8 @@ class ModelConfig:
     dis_hidden: int = 256
     dis_layers: int = 3
     dis_kernel_size: int = 15
+    root_height: bool = False      # not in the paper: a root-height channel (m) in both robots' features, so the
+    #                                retargeted body can crouch with the human (loss.retar_height maps it)
 
 
 @dataclass
@@ -44,6 +46,7 @@ class LossConfig:
     cycle_motion: float = 50.0
     retar_vel: float = 250.0
     retar_yaw: float = 25.0
+    retar_height: float = 250.0    # with model.root_height: z_dst/z_nom,dst = z_src/z_nom,src (losses.retarget_height_loss)
     yaw_rate_scale: float = 1.0
     joint_limits: float = 0.1
     joint_limit_threshold: float = 0.85   # penalty outside this central fraction of each joint range

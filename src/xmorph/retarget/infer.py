@@ -3,11 +3,13 @@
 The network is fully convolutional in time, so a clip is processed in one pass: it is padded (edge
 replicated) to a multiple of 2**conv_layers frames, retargeted, and cropped. The root trajectory is
 integrated from the predicted local velocity and yaw rate, starting at the source clip's start position
-and heading with the target's nominal base height. The feature layout has no height channel, so the root
-height is the integral of the predicted v_z: over a clip of minutes a small bias of v_z drifts the robot
+and heading with the target's nominal base height. In the paper's feature layout (no height channel) the
+root height is the integral of the predicted v_z: over a clip of minutes a small bias of v_z drifts the robot
 metres up or down (trained windows are ~1 s long and start at the nominal height). The height is therefore
 integrated with a leak towards the nominal base height, dz/dt = v_z − (z − z_nom)/τ, τ = ``height_leak_s``
-(default 1 s, the order of the training windows; 0 = plain integration). Predicted joints are clamped into the target's joint
+(default 1 s, the order of the training windows; 0 = plain integration). A retargeter trained with
+``model.root_height`` predicts the height itself, which is used as it is (``height_leak_s`` is ignored).
+Predicted joints are clamped into the target's joint
 limits (the joint-limit loss keeps them inside 85 % of the range; the count of clamped values is kept in
 ``meta['clamped']``).
 """
@@ -21,7 +23,7 @@ import torch.nn.functional as F
 
 from xmorph.errors import XMorphError
 from xmorph.motion.clip import MotionClip
-from xmorph.motion.features import FeatureLayout, clip_to_features, features_to_clip, heading_yaw
+from xmorph.motion.features import clip_to_features, features_to_clip, heading_yaw
 from xmorph.retarget.config import config_from_dict
 from xmorph.retarget.modules import RetargetNet
 from xmorph.spec.task import load_task
@@ -68,7 +70,7 @@ def retarget_clips(model: RetargetNet | str | Path, clips: list[MotionClip], *, 
             if fps is not None and abs(c.fps - fps) > 1e-6:
                 raise XMorphError(f"{c.name}: clip is at {c.fps:g} fps, the retargeter was trained at {fps:g} fps "
                                   f"— resample it first (xmorph motion resample --fps {fps:g})")
-            feats.append(net.normalize(src, clip_to_features(c, FeatureLayout(src_robot.num_joints)).float().to(device)))
+            feats.append(net.normalize(src, clip_to_features(c, net.feature_layout(src)).float().to(device)))
         longest = max(f.shape[0] for f in feats)
         x = torch.stack([F.pad(f.T, (0, longest - f.shape[0]), mode="replicate").T for f in feats])
         y = net.denormalize(dst, net.retarget(_pad(x, net.time_multiple), src, dst)).cpu().double()
@@ -82,9 +84,9 @@ def retarget_clips(model: RetargetNet | str | Path, clips: list[MotionClip], *, 
             start_pos = torch.tensor([float(c.root_pos[0, 0]), float(c.root_pos[0, 1]), dst_robot.nominal_base_height],
                                      dtype=torch.float64)
             clip = features_to_clip(out, robot=dst_robot.name, joint_names=dst_robot.joint_names, fps=c.fps,
-                                    start_pos=start_pos, start_yaw=float(heading_yaw(c.root_quat[0].double())),
-                                    name=c.name)
-            if height_leak_s > 0:
+                                    layout=net.feature_layout(dst), start_pos=start_pos,
+                                    start_yaw=float(heading_yaw(c.root_quat[0].double())), name=c.name)
+            if height_leak_s > 0 and not net.cfg.root_height:
                 clip = _leaky_height(clip, out[:, n + 2], dst_robot.nominal_base_height, height_leak_s)
             clip.meta.update({"retargeted_from": src_robot.name, "task": net.task.name, "clamped": clamped})
             results.append(clip)

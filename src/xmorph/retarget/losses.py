@@ -17,18 +17,18 @@ from torchrl.objectives import LossModule
 
 from xmorph.errors import XMorphError
 from xmorph.motion.contact_terms import grounding, scuffing, skating, support
-from xmorph.motion.features import FeatureLayout, integrate_root
+from xmorph.motion.features import integrate_root
 from xmorph.retarget.config import LossConfig
 from xmorph.retarget.modules import RetargetNet
 
 LOSS_KEYS = ("loss_rec", "loss_adv", "loss_cycle_latent", "loss_cycle_fk", "loss_cycle_motion", "loss_retar_vel",
-             "loss_retar_yaw", "loss_joint_limits", "loss_skating", "loss_grounding", "loss_scuffing",
+             "loss_retar_yaw", "loss_retar_height", "loss_joint_limits", "loss_skating", "loss_grounding", "loss_scuffing",
              "loss_support", "loss_ee", "loss_ee_direction", "loss_gait_sync", "loss_swing")
 
 # User loss terms (plug-ins): name → fn(loss_module, batch) -> scalar tensor, weighted by the recipe's
 # ``retarget.loss.extra: {name: weight}`` and logged as ``loss_<name>``. ``batch`` is the source → target
 # pass, a TensorDict [B, T]: ("source", "features") the source clip's raw (denormalised) features
-# [q | v_local | ω_z], ("source", "points") its root-frame FK points [B, T, P, 3] (m, ``net.fk["source"].names``),
+# [q | v_local | ω_z | (z)], ("source", "points") its root-frame FK points [B, T, P, 3] (m, ``net.fk["source"].names``),
 # and the same for the retargeted ("target", …). Gradients flow through the target entries.
 EXTRA_LOSSES: dict[str, Callable] = {}
 
@@ -87,6 +87,13 @@ def retarget_velocity_loss(v_dst: torch.Tensor, v_src: torch.Tensor, vmax_src: f
 def retarget_yaw_loss(yaw_dst: torch.Tensor, yaw_src: torch.Tensor, scale: float = 1.0) -> torch.Tensor:
     """Yaw-rate matching (rad/s): MSE of ω_dst − scale·ω_src; zero when the target turns ``scale`` times as fast."""
     return mse(yaw_dst, scale * yaw_src.detach())
+
+
+def retarget_height_loss(z_dst: torch.Tensor, z_src: torch.Tensor, nominal_dst: float, nominal_src: float) -> torch.Tensor:
+    """Root-height matching, heights z (m): MSE of z_dst/nominal_dst − z_src/nominal_src, each as a fraction of its
+    robot's nominal base height, so a human squatting to 86 % of standing height lowers the target to 86 % of its
+    own. Zero when the two fractions agree."""
+    return mse(z_dst / nominal_dst, (z_src / nominal_src).detach())
 
 
 def joint_limit_loss(joint_pos: torch.Tensor, limits: torch.Tensor, threshold: float = 0.85) -> torch.Tensor:
@@ -236,7 +243,8 @@ class RetargetLoss(LossModule):
     """All generator losses of one training step, both directions (source→target and target→source).
 
     Input TensorDict (batch size ``[]``; the two batches are unpaired and may differ in size):
-        ``("source", "features")`` [Bs, T, n_s+4], ``("target", "features")`` [Bt, T, n_t+4], normalised.
+        ``("source", "features")`` [Bs, T, C_s], ``("target", "features")`` [Bt, T, C_t], normalised
+        (:meth:`RetargetNet.feature_layout`; C = n + 4, + 1 with the root-height channel).
     Output TensorDict: the weighted terms :data:`LOSS_KEYS` (scalars), plus the detached fakes
     ``("fake", side)`` used by :meth:`discriminator_loss`. Physics (skating, grounding, scuffing, support) and EE terms
     act on the retargeted source→target motion, as in the paper.
@@ -283,9 +291,8 @@ class RetargetLoss(LossModule):
     def world_points(self, side: str, raw: torch.Tensor, local: torch.Tensor) -> torch.Tensor:
         """World positions [B, T, F, 3] from root-frame positions ``local`` [B, T, F, 3] and the root integrated
         from raw features [B, T, C] (zero_nominal: the root starts at the nominal base height, ground z = 0)."""
-        robot = self.net.robot(side)
-        start = torch.tensor([0.0, 0.0, robot.nominal_base_height], dtype=raw.dtype)
-        pos, quat = integrate_root(raw, self.fps, FeatureLayout(robot.num_joints), start_pos=start)
+        start = torch.tensor([0.0, 0.0, self.net.robot(side).nominal_base_height], dtype=raw.dtype)
+        pos, quat = integrate_root(raw, self.fps, self.net.feature_layout(side), start_pos=start)
         return torch.einsum("btij,btfj->btfi", quaternion_to_matrix(quat), local) + pos[..., None, :]
 
     def forward(self, tensordict: TensorDict) -> TensorDict:
@@ -326,6 +333,11 @@ class RetargetLoss(LossModule):
                 v_f, v_x, self.vmax[a], self.vmax[b], cfg.vel_deadzone)
             scale = cfg.yaw_rate_scale if a == "source" else 1.0 / max(cfg.yaw_rate_scale, 1e-6)
             out["loss_retar_yaw"] = out["loss_retar_yaw"] + cfg.retar_yaw * retarget_yaw_loss(w_f, w_x, scale)
+            if net.cfg.root_height:
+                z_a, z_b = net.feature_layout(a).height_channel, net.feature_layout(b).height_channel
+                out["loss_retar_height"] = out["loss_retar_height"] + cfg.retar_height * retarget_height_loss(
+                    raw[b]["fake"][..., z_b].squeeze(-1), raw[a]["x"][..., z_a].squeeze(-1),
+                    net.robot(b).nominal_base_height, net.robot(a).nominal_base_height)
             out["loss_joint_limits"] = out["loss_joint_limits"] + cfg.joint_limits * joint_limit_loss(
                 q_f, getattr(self, f"limits_{b}"), cfg.joint_limit_threshold)
         out.update(self._physics(raw["source"]["x"], pos["source"]["x"], raw["target"]["fake"], pos["target"]["fake"]))

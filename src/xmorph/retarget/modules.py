@@ -9,15 +9,18 @@ TensorDict keys (see :func:`encoder_module` etc.; ``side`` is ``"source"`` or ``
 ======================================  =====================  ==============================================
 key                                     shape                  meaning
 ======================================  =====================  ==============================================
-``(side, "features")``                  [B, T, n+4]            normalised features [q | v_local | ω_z]
+``(side, "features")``                  [B, T, C]              normalised features [q | v_local | ω_z | (z)]
 ``(side, "skeleton")``                  [B, n, 11]             morphology descriptor (:meth:`SideLayout.descriptor`)
 ``(side, "skeleton_embedding")``        [B, K, skeleton_dim]   e^r
 ``(side, "latent")``                    [B, T', K, latent_dim] z, the shared body-part latent sequence
-``("retargeted", "features")``          [B, T, n_dst+4]        D^dst(E^src(m^src), e^dst), normalised for dst
+``("retargeted", "features")``          [B, T, C_dst]          D^dst(E^src(m^src), e^dst), normalised for dst
 ``(side, "body_pos")``                  [B, T, nb, 3]          FK body positions in the root frame (m)
-``(side, "root_motion")``               [B, T, 4]              v_local (m/s) and ω_z (rad/s), denormalised
+``(side, "root_motion")``               [B, T, 4]              v_local (m/s) and ω_z (rad/s), denormalised (the
+                                                               discriminators never see the root height)
 ``(side, "score")``                     [B, T']                discriminator output (LSGAN: 1 real, 0 fake)
 ======================================  =====================  ==============================================
+
+C = n + 4, or n + 5 with ``ModelConfig.root_height`` (the root height z, m, last; :meth:`RetargetNet.feature_layout`).
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from torch import nn
 
 from xmorph.kinematics.fk import ForwardKinematics
 from xmorph.motion.dataset import FeatureStats
+from xmorph.motion.features import FeatureLayout
 from xmorph.retarget.config import ModelConfig
 from xmorph.retarget.morphology import DESCRIPTOR_SIZE, SIDES, SideLayout, side_layout
 from xmorph.spec.task import TaskSpec
@@ -42,6 +46,12 @@ def sinusoidal_code(index: torch.Tensor, dim: int) -> torch.Tensor:
     angle = index.float()[..., None] * freq
     code = torch.cat([angle.sin(), angle.cos()], dim=-1)
     return nn.functional.pad(code, (0, dim - code.shape[-1]))
+
+
+def feature_layout(robot, cfg: ModelConfig) -> FeatureLayout:
+    """The feature layout of ``robot`` (a RobotSpec) under ``cfg``: [q | v_local | ω_z], plus the root height
+    with ``cfg.root_height``."""
+    return FeatureLayout(robot.num_joints, height=cfg.root_height)
 
 
 def _mlp(inp: int, hidden: int, out: int) -> nn.Sequential:
@@ -89,10 +99,11 @@ class MaskedAttentionLayer(nn.Module):
 
 
 class MotionEncoder(nn.Module):
-    """E^r: normalised features [B, T, n+4] → latent [B, T', K, latent_dim].
+    """E^r: normalised features [B, T, C] → latent [B, T', K, latent_dim].
 
     Per frame: PAN's scalar embedding of each joint (MLP(q_j)·√d + sinusoidal code of the joint's slot in
-    its part), learned part tokens in front, and root tokens MLP(v), MLP(ω_z); one masked transformer
+    its part), learned part tokens in front, and root tokens MLP(v) (MLP(v, z) with a height channel),
+    MLP(ω_z); one masked transformer
     (mask from the task's correspondences); the part and root outputs then go through body-part-masked
     (grouped) temporal convolutions, kernel ``kernel_size``, stride 2.
     """
@@ -104,7 +115,8 @@ class MotionEncoder(nn.Module):
         self.joint_mlp = _mlp(1, d, d)
         self.register_buffer("joint_code", sinusoidal_code(torch.tensor(layout.joint_slot), d))
         self.part_tokens = nn.Parameter(torch.randn(self.P, d) * 0.02)
-        self.vel_mlp = _mlp(3, d, d)
+        self.vel_mlp = _mlp(3 + int(cfg.root_height), d, d)
+        self.height = cfg.root_height
         self.yaw_mlp = _mlp(1, d, d)
         self.register_buffer("mask", layout.attention_mask)
         self.layers = nn.ModuleList(MaskedAttentionLayer(d, cfg.num_heads, cfg.ff_dim, cfg.dropout)
@@ -126,7 +138,10 @@ class MotionEncoder(nn.Module):
         x = features.reshape(B * T, -1)
         q = x[:, : self.n, None]
         joints = self.joint_mlp(q) * math.sqrt(self.d) + self.joint_code
-        root = torch.stack([self.vel_mlp(x[:, self.n: self.n + 3]), self.yaw_mlp(x[:, self.n + 3: self.n + 4])], 1)
+        vel = x[:, self.n: self.n + 3]
+        if self.height:
+            vel = torch.cat([vel, x[:, self.n + 4: self.n + 5]], dim=-1)
+        root = torch.stack([self.vel_mlp(vel), self.yaw_mlp(x[:, self.n + 3: self.n + 4])], 1)
         tokens = torch.cat([self.part_tokens.expand(B * T, -1, -1), joints, root], dim=1)
         for i, layer in enumerate(self.layers):
             rows = self.out_rows if i == len(self.layers) - 1 else None
@@ -150,7 +165,7 @@ class MaskedLinear(nn.Linear):
 
 
 class MotionDecoder(nn.Module):
-    """D^r: latent [B, T', K, c] and e^r [B, K, e] (or [K, e]) → normalised features [B, T, n+4].
+    """D^r: latent [B, T', K, c] and e^r [B, K, e] (or [K, e]) → normalised features [B, T, C].
 
     e^r is added to each part's latent; ``conv_layers`` temporal deconvolutions (×2 linear upsampling +
     grouped conv, kernel ``kernel_size``) per part; a joint head where each joint reads its own part and
@@ -177,7 +192,7 @@ class MotionDecoder(nn.Module):
                 mask[j, p * c: (p + 1) * c] = 1.0
                 mask[j, (self.K - 1) * c:] = 1.0
         self.joint_head = MaskedLinear(mask)
-        self.root_head = _mlp(self.K * c, 2 * c, 4)
+        self.root_head = _mlp(self.K * c, 2 * c, 4 + int(cfg.root_height))
 
     def forward(self, latent: torch.Tensor, skeleton_embedding: torch.Tensor) -> torch.Tensor:
         B, Tq = latent.shape[:2]
@@ -231,9 +246,9 @@ class RetargetNet(nn.Module):
             self.fk[s] = ForwardKinematics(robot, bodies + extra)
             self.body_names[s], self.contacts[s], self.ees[s] = bodies, list(contacts), ees
             self.register_buffer(f"descriptor_{s}", self.layouts[s].descriptor())
-            n = robot.num_joints + 4
-            self.register_buffer(f"mean_{s}", torch.zeros(n))
-            self.register_buffer(f"std_{s}", torch.ones(n))
+            size = self.feature_layout(s).size
+            self.register_buffer(f"mean_{s}", torch.zeros(size))
+            self.register_buffer(f"std_{s}", torch.ones(size))
         self.discriminators = nn.ModuleDict({s: Discriminator(len(self.body_names[s]), self.cfg) for s in SIDES})
 
     # ---------------------------------------------------------------- helpers
@@ -243,6 +258,10 @@ class RetargetNet(nn.Module):
 
     def robot(self, side: str):
         return self.layouts[side].robot
+
+    def feature_layout(self, side: str) -> FeatureLayout:
+        """The feature layout of ``side`` (:func:`feature_layout`)."""
+        return feature_layout(self.robot(side), self.cfg)
 
     def descriptor(self, side: str) -> torch.Tensor:
         return getattr(self, f"descriptor_{side}")
@@ -268,7 +287,7 @@ class RetargetNet(nn.Module):
         return self.decoders[side](latent, self.embedding(side))
 
     def retarget(self, features: torch.Tensor, src: str = "source", dst: str = "target") -> torch.Tensor:
-        """Normalised ``src`` features [B, T, n_src+4] → normalised ``dst`` features [B, T, n_dst+4]."""
+        """Normalised ``src`` features [B, T, C_src] → normalised ``dst`` features [B, T, C_dst]."""
         return self.decode(dst, self.encode(src, features))
 
     def local_fk(self, side: str, joint_pos: torch.Tensor) -> torch.Tensor:
@@ -293,13 +312,13 @@ def skeleton_module(net: RetargetNet, side: str) -> TensorDictModule:
 
 
 def encoder_module(net: RetargetNet, side: str) -> TensorDictModule:
-    """E^side: ``(side, "features")`` [B, T, n+4] → ``(side, "latent")`` [B, T', K, c]."""
+    """E^side: ``(side, "features")`` [B, T, C] → ``(side, "latent")`` [B, T', K, c]."""
     return TensorDictModule(net.encoders[side], in_keys=[(side, "features")], out_keys=[(side, "latent")])
 
 
 def decoder_module(net: RetargetNet, side: str, latent_key=None, out_key=None) -> TensorDictModule:
     """D^side: ``latent_key`` (default ``(side, "latent")``) and ``(side, "skeleton_embedding")``
-    → ``out_key`` (default ``(side, "decoded")``) [B, T, n+4]."""
+    → ``out_key`` (default ``(side, "decoded")``) [B, T, C]."""
     return TensorDictModule(net.decoders[side], in_keys=[latent_key or (side, "latent"), (side, "skeleton_embedding")],
                             out_keys=[out_key or (side, "decoded")])
 

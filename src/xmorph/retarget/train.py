@@ -29,7 +29,7 @@ from xmorph.motion.dataset import FeatureStats, split_by_clip, window_set
 from xmorph.motion.features import FeatureLayout, clip_to_features
 from xmorph.retarget.config import RetargetConfig, config_from_dict
 from xmorph.retarget.losses import RetargetLoss, generator_parameters, total_loss
-from xmorph.retarget.modules import RetargetNet
+from xmorph.retarget.modules import RetargetNet, feature_layout
 from xmorph.spec.task import TaskSpec, load_task
 
 VAL_WINDOWS = 256  # validation uses at most this many windows per side
@@ -59,8 +59,8 @@ def _split(clips: list[MotionClip], robot, cfg: RetargetConfig, seed: int):
     return train, val
 
 
-def fit_stats(clips: list[MotionClip], robot) -> FeatureStats:
-    layout = FeatureLayout(robot.num_joints)
+def fit_stats(clips: list[MotionClip], robot, layout: FeatureLayout) -> FeatureStats:
+    """Per-channel statistics of ``clips`` (one robot) in the feature ``layout``."""
     return FeatureStats.fit([clip_to_features(c, layout) for c in clips], layout.channel_names(robot.joint_names))
 
 
@@ -81,8 +81,8 @@ def share_yaw_normalisation(stats: dict[str, FeatureStats], num_joints: dict[str
         stats[side].std[i[side]] = std
 
 
-def _prepare(train: list[MotionClip], val: list[MotionClip], robot, cfg: RetargetConfig, stats: FeatureStats):
-    layout = FeatureLayout(robot.num_joints)
+def _prepare(train: list[MotionClip], val: list[MotionClip], layout: FeatureLayout, cfg: RetargetConfig,
+             stats: FeatureStats):
     w_train = window_set(train, layout, cfg.train.window, cfg.train.stride, stats)["features"][:, :, :].contiguous()
     w_val = window_set(val, layout, cfg.train.window, cfg.train.stride, stats)["features"][:VAL_WINDOWS].contiguous()
     return w_train.float(), w_val.float(), stats
@@ -122,7 +122,8 @@ def pearson(a: torch.Tensor, b: torch.Tensor) -> float:
 @torch.no_grad()
 def validate(loss_fn: RetargetLoss, val: dict[str, torch.Tensor], batch: int) -> dict[str, float]:
     """Mean validation loss terms, ``val_total`` (generator terms without the adversarial one) and the
-    Pearson correlation of source vs retargeted forward velocity and yaw rate (``corr_vx``, ``corr_yaw``)."""
+    Pearson correlation of source vs retargeted forward velocity and yaw rate (``corr_vx``, ``corr_yaw``), and
+    root height (``corr_z``) with the height channel."""
     net = loss_fn.net
     was_training = net.training
     net.eval()
@@ -143,6 +144,9 @@ def validate(loss_fn: RetargetLoss, val: dict[str, torch.Tensor], batch: int) ->
     ns, nt = net.robot("source").num_joints, net.robot("target").num_joints
     metrics["corr_vx"] = pearson(raw[..., ns], fake[..., nt])
     metrics["corr_yaw"] = pearson(raw[..., ns + 3], fake[..., nt + 3])
+    if net.cfg.root_height:
+        z_s, z_t = net.feature_layout("source").height_channel, net.feature_layout("target").height_channel
+        metrics["corr_z"] = pearson(raw[..., z_s], fake[..., z_t])
     net.train(was_training)
     return metrics
 
@@ -188,16 +192,17 @@ def _train(task: TaskSpec, cfg: RetargetConfig, source_clips: list[MotionClip], 
         cfg = config_from_dict(ckpt["config"])
         cfg.train.steps = steps
     robots = {"source": task.source, "target": task.target}
+    layouts = {s: feature_layout(robots[s], cfg.model) for s in robots}
     splits = {"source": _split(source_clips, task.source, cfg, seed), "target": _split(target_clips, task.target, cfg, seed)}
     if ckpt:
         stats_in = {s: FeatureStats(**ckpt["stats"][s]) for s in robots}
     else:
-        stats_in = {s: fit_stats(splits[s][0], robots[s]) for s in robots}
+        stats_in = {s: fit_stats(splits[s][0], robots[s], layouts[s]) for s in robots}
         if cfg.train.yaw_norm == "shared":
             share_yaw_normalisation(stats_in, {s: robots[s].num_joints for s in robots}, cfg.loss.yaw_rate_scale)
         elif cfg.train.yaw_norm != "per_robot":
             raise XMorphError(f"train.yaw_norm={cfg.train.yaw_norm!r}: use 'shared' or 'per_robot'")
-    data = {s: _prepare(*splits[s], robots[s], cfg, stats_in[s]) for s in robots}
+    data = {s: _prepare(*splits[s], layouts[s], cfg, stats_in[s]) for s in robots}
     train_w = {s: data[s][0].to(device) for s in data}
     val_w = {s: data[s][1].to(device) for s in data}
     stats = {s: data[s][2] for s in data}
