@@ -95,8 +95,10 @@ def test_deterministic_by_seed():
 
 
 def test_tree_kinematics_matches_fk():
+    from pytorch_kinematics.transforms import quaternion_to_matrix as quat_to_matrix
+
     from xmorph.kinematics.fk import ForwardKinematics
-    from xmorph.motion.synth.kinematics import TreeKinematics, quat_to_matrix
+    from xmorph.motion.synth.kinematics import TreeKinematics
 
     spec = load_robot("b2_z1")
     kin = TreeKinematics(spec, spec.points)

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 import torch
+from pytorch_kinematics.transforms import quaternion_to_matrix as quat_to_matrix
 
-from xmorph.motion.synth.kinematics import DTYPE, quat_to_matrix
+from xmorph.motion.synth.kinematics import DTYPE
 from xmorph.motion.synth.morphology import analyse
 
 
