@@ -38,6 +38,8 @@ def test_report_links_curves_and_video_and_rebuilds_only_stale_media(tmp_path):
     stale = out / "report" / "retarget_train-old.png"
     stale.parent.mkdir(parents=True)
     stale.write_bytes(b"old run")
+    rendering = out / "report" / ".source_raw_corrected-other.tmp.mp4"   # another run sharing OUT, mid-write
+    rendering.write_bytes(b"frames")
     write_report(report, out)
     md = (out / "report.md").read_text()
     media = json.loads((out / "report.json").read_text())["media"]
@@ -50,6 +52,7 @@ def test_report_links_curves_and_video_and_rebuilds_only_stale_media(tmp_path):
     frame = iio.imread(video, index=0)
     assert frame.shape[:2] == (VIDEO_SIZE[1], 3 * VIDEO_SIZE[0])
     assert not stale.exists()  # media of another stage hash are removed
+    assert rendering.exists()  # but not a file another run is still writing
     before = {p: p.stat().st_mtime_ns for p in (out / "report").iterdir()}
     write_report(report, out)  # nothing changed: nothing is rebuilt
     assert {p: p.stat().st_mtime_ns for p in (out / "report").iterdir()} == before

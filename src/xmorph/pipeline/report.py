@@ -163,7 +163,8 @@ def _media_lines(report: dict, out: Path) -> list[str]:
     report["media"] = {"curves": curves, "curves_missing": missing, "reference_video": video,
                        "reference_clip": about, "tracked_video": tracked_rel}
     keep = set(curves.values()) | {video}
-    for old in (out / MEDIA).glob("*"):  # media of earlier runs (other stage hashes)
+    # media of earlier runs (other stage hashes) go; dot-files are writes in progress (another run sharing OUT)
+    for old in (out / MEDIA).glob("[!.]*"):
         if old.relative_to(out).as_posix() not in keep:
             old.unlink()
     lines = []
