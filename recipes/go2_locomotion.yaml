@@ -1,5 +1,6 @@
 # Go2 locomotion recipe. `track:` = the tracking env and privileged PPO teacher (paper §3.4, App. D).
-# Weights: Table 13 (Go2 column); noise: Table 10; randomisation: Table 12. See docs/tracking.md.
+# Weights: Table 13 (Go2 column) plus near_ground_slip; noise: Table 10; randomisation: Table 12. Servos kp 40 / kd 1.
+# go2_locomotion_apex.yaml holds the authors' gains and Table 13 alone. See docs/tracking.md.
 name: go2_locomotion
 description: G1 human motion → Go2 locomotion, the whole X-Morph pipeline
 task: go2_locomotion
@@ -17,8 +18,8 @@ track:
   env:
     num_envs: 256
     episode_s: 10.0
-    kp: 20.0                     # the authors' RL gains (APEX Go2: 20 / 0.5)
-    kd: 0.5
+    kp: 40.0                     # twice the authors' RL gains (APEX Go2: 20 / 0.5; recipes/go2_locomotion_apex.yaml):
+    kd: 1.0                      # with theirs the raw-trained teachers fall 2-5 s into the walks
     action_clip: 10.0
     observation_noise: false     # the teacher sees clean observations
     undesired_contact_bodies: [base, ".*_hip", ".*_thigh"]
@@ -61,6 +62,8 @@ track:
     yaw_rate: {weight: 1.0, sigma: 0.5}
     base_height_error: -10.0
     foot_slip: -0.08
+    near_ground_slip: {weight: -0.5, sigma: 0.025, speed_offset: 0.1}  # ours, not Table 13: Table 2's foot slip as a
+                                 # reward; a foot near the floor stops or lifts clear (docs/tracking.md, "Reading foot slip")
     impact: -0.005
     airborne: -0.75
     undesired_contacts: -1.0

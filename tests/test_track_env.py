@@ -35,6 +35,14 @@ def test_recipes_load():
         assert c.robot == robot and c.rewards and c.observations["policy"]
 
 
+def test_go2_apex_recipe_drops_the_inherited_near_ground_term():
+    default, apex = (load_track_config(f"recipes/{name}.yaml") for name in ("go2_locomotion", "go2_locomotion_apex"))
+    assert (default.env.kp, default.env.kd, apex.env.kp, apex.env.kd) == (40.0, 1.0, 20.0, 0.5)
+    labels = [t.label for t in apex.rewards]
+    assert "near_ground_slip" in [t.label for t in default.rewards] and "near_ground_slip" not in labels
+    assert len(labels) == len(default.rewards) - 1
+
+
 def test_config_errors_name_key_and_valid_options():
     base = {"robot": "go2", "observations": {"policy": {"projected_gravity": None}}}
     with pytest.raises(SpecError, match="track.env.num_env.*num_envs"):

@@ -198,6 +198,8 @@ def _terms(data: Any, table: dict, file: str, key: str, weighted: bool) -> list[
         missing = [p for p, d in allowed.items() if d is inspect.Parameter.empty and p not in params]
         if missing:
             raise SpecError(file, where, f"missing parameter {missing[0]!r}", f"give {missing[0]}: <value>")
+        if weighted and weight == 0.0:       # how an extending recipe drops a term it inherits
+            continue
         out.append(TermCfg(label=str(label), term=name, weight=weight, params=params, noise=noise))
     return out
 

@@ -270,8 +270,8 @@ def near_ground_slip(env, sigma: float = 0.025, speed_offset: float = 0.0) -> to
     The metric is a mean over near-ground feet, so lifting a foot clear does not lower it; with c = 0 it lowers
     this term. c > 0 is the metric's own trade: the sum is ≤ 0 exactly when the near-ground feet's
     (kernel-weighted) mean speed is ≤ c, so a foot planted still near the floor earns c and one gliding faster
-    than c costs. recipes/go2_locomotion_stepping.yaml uses c = 0 at weight −0.5 with kp 40 / kd 1; with the
-    authors' Go2 gains, or on Yuna, c = 0 did not help (docs/tracking.md, "Reading foot slip")."""
+    than c costs. recipes/go2_locomotion.yaml uses c = 0.1 at weight −0.5 with kp 40 / kd 1; with the authors' Go2
+    gains, or on Yuna, c = 0 did not help (docs/tracking.md, "Reading foot slip")."""
     k = env.num_feet
     near = torch.exp(-(_sole_heights(env).clamp(min=0.0) / sigma).square())
     return (near * (env.s.points_vel_w[:, :k, :2].norm(dim=-1) - speed_offset)).sum(-1)
