@@ -136,7 +136,8 @@ def artifacts(tmp_path_factory):
                                                "val_fraction": 0.5}})
     train_causal([Pair(f"walk{i}", s, t) for i, (s, t) in enumerate(clips)], root / "causal", cfg,
                  np.asarray(go2.joint_limits), task="go2_locomotion")
-    track = load_track_config("recipes/go2_locomotion.yaml", overrides={
+    # the authors' soft servos (kp 20): the untrained student sags and falls, which the stall test needs
+    track = load_track_config("recipes/go2_locomotion_apex.yaml", overrides={
         "env": {"num_envs": 1, "threads": 1}, "student": {"hidden": [16]},
         "references": {"source": "synthetic", "kinds": ["walk"], "clips_per_kind": 1, "clip_s": 1.0, "held_out": 0.0}})
     env, layout = make_student_env(track, num_envs=1)
