@@ -116,7 +116,7 @@ class MotionEncoder(nn.Module):
         self.register_buffer("joint_code", sinusoidal_code(torch.tensor(layout.joint_slot), d))
         self.part_tokens = nn.Parameter(torch.randn(self.P, d) * 0.02)
         self.vel_mlp = _mlp(3 + int(cfg.root_height), d, d)
-        self.height = cfg.root_height
+        self.height_channel = feature_layout(layout.robot, cfg).height_channel   # slice, or None without it
         self.yaw_mlp = _mlp(1, d, d)
         self.register_buffer("mask", layout.attention_mask)
         self.layers = nn.ModuleList(MaskedAttentionLayer(d, cfg.num_heads, cfg.ff_dim, cfg.dropout)
@@ -139,8 +139,8 @@ class MotionEncoder(nn.Module):
         q = x[:, : self.n, None]
         joints = self.joint_mlp(q) * math.sqrt(self.d) + self.joint_code
         vel = x[:, self.n: self.n + 3]
-        if self.height:
-            vel = torch.cat([vel, x[:, self.n + 4: self.n + 5]], dim=-1)
+        if self.height_channel is not None:
+            vel = torch.cat([vel, x[:, self.height_channel]], dim=-1)
         root = torch.stack([self.vel_mlp(vel), self.yaw_mlp(x[:, self.n + 3: self.n + 4])], 1)
         tokens = torch.cat([self.part_tokens.expand(B * T, -1, -1), joints, root], dim=1)
         for i, layer in enumerate(self.layers):
