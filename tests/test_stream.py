@@ -81,6 +81,27 @@ def test_runtime_matches_the_module(toy, recurrence):
     assert rt.faults == {} and all(o.is_finite() for o in outs)
 
 
+def test_runtime_height_channel_sets_the_root_height():
+    """With ``target_height`` the published root height is the student's height channel, frame by frame."""
+    torch.manual_seed(0)
+    pairs, limits = synthetic_pairs(num_clips=2, frames=40)
+    src, tgt = fit_stats(pairs, True)
+    student = build_student(src.mean.numel(), tgt.mean.numel(),
+                            ModelConfig(history=8, conv_channels=16, gru_hidden=32, head_hidden=32,
+                                        target_height=True)).eval()
+    meta = {"fps": 30.0, "source_joints": pairs[0].source.joint_names, "target_joints": pairs[0].target.joint_names,
+            "limits": (limits * 10).tolist(), "start_height": 5.0, "target_height": True}
+    clip = pairs[0].source
+    rt = CausalRetargeter(student, src, tgt, meta)
+    outs = [rt.step(f) for f in clip_frames(clip)]
+    x = src.normalize(causal_source_features(clip)).float()
+    with torch.no_grad():
+        td = student.set_recurrent_mode(True)(TensorDict({"source": x[None]}, [1, x.shape[0]]))
+    height = tgt.denormalize(td["target"][0].double()).numpy()[:, -1]
+    np.testing.assert_allclose([o.root_pos[2] for o in outs], height, atol=1e-4)
+    assert abs(outs[-1].root_pos[2] - 5.0) > 1.0       # not the start height the leaky integration would pull to
+
+
 def test_runtime_faults(toy):
     rt = make(toy)
     assert rt.step(frame(0, 0.0)) is not None
