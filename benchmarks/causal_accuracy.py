@@ -11,7 +11,11 @@ the clip of the same name in ``--reference`` (the offline corrected Go2 referenc
 * joint MAE (deg): mean |q_out − q_ref| over joints and frames;
 * root velocity RMSE (m/s): horizontal root velocity in each trajectory's own local heading frame,
   v_t = R_z(ψ_t)ᵀ (p_{t+1} − p_t) · fps (x, y), RMSE of the 2-vector error over frames;
-* yaw-rate RMSE (rad/s), for context.
+* yaw-rate RMSE (rad/s), for context;
+* root height RMSE (cm) and the feet (paper Table 1's reference metrics of the streamed clip and of the
+  reference, pooled over the clips): the share of foot-frames within the near-ground gate, penetration p95
+  and floating error. A root height that is right on average but wrong per clip shows here as feet inside
+  the floor (near-ground share up, penetration up) or floating, while the joint MAE stays small.
 
 Velocities are taken from the root *trajectories* (the streamed output's integrated root and the
 reference's root), so the metric sees what a consumer of the stream sees. Per clip and pooled (frame
@@ -71,20 +75,41 @@ def stream_clip(rt, clip) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     return np.asarray(q), np.asarray(p), np.asarray(yaw), dt
 
 
-def errors(q, v, w, q_ref, v_ref, w_ref) -> dict:
-    """Per-frame error sums (so windows and clips pool by frame count)."""
+def errors(q, v, w, q_ref, v_ref, w_ref, z=None, z_ref=None) -> dict:
+    """Per-frame error sums (so windows and clips pool by frame count); ``z``/``z_ref`` [T] root heights (m)."""
+    z_sq = 0.0 if z is None else float(((z - z_ref) ** 2).sum())
     return {"frames": int(len(q)), "q_abs": float(np.degrees(np.abs(q - q_ref).mean(-1)).sum()),
-            "v_sq": float(((v - v_ref) ** 2).sum(-1).sum()), "w_sq": float(((w - w_ref) ** 2).sum())}
+            "v_sq": float(((v - v_ref) ** 2).sum(-1).sum()), "w_sq": float(((w - w_ref) ** 2).sum()), "z_sq": z_sq}
 
 
 def summarise(e: dict) -> dict:
     n = max(e["frames"], 1)
     return {"frames": e["frames"], "joint_mae_deg": e["q_abs"] / n, "root_vel_rmse": math.sqrt(e["v_sq"] / n),
-            "yaw_rate_rmse": math.sqrt(e["w_sq"] / n)}
+            "yaw_rate_rmse": math.sqrt(e["w_sq"] / n), "root_height_rmse_cm": 100 * math.sqrt(e["z_sq"] / n)}
 
 
 def pool(parts: list[dict]) -> dict:
-    return {k: sum(p[k] for p in parts) for k in ("frames", "q_abs", "v_sq", "w_sq")}
+    return {k: sum(p[k] for p in parts) for k in ("frames", "q_abs", "v_sq", "w_sq", "z_sq")}
+
+
+def streamed_clip(q: np.ndarray, p: np.ndarray, yaw: np.ndarray, like):
+    """The streamed output as a :class:`MotionClip` of ``like``'s robot, joints and fps (root: yaw only)."""
+    from xmorph.motion.clip import MotionClip
+
+    quat = np.stack([np.cos(yaw / 2), np.zeros_like(yaw), np.zeros_like(yaw), np.sin(yaw / 2)], -1)
+    return MotionClip.from_arrays(q, p, quat, robot=like.robot, joint_names=list(like.joint_names), fps=like.fps,
+                                  name=like.name)
+
+
+FEET_KEYS = ("near_ground_fraction", "penetration_p95", "floating_err")
+
+
+def feet(clips: list) -> dict:
+    """Table 1 reference metrics of ``clips`` pooled frame by frame, the FEET_KEYS only."""
+    from xmorph.metrics import reference_metrics_batch
+
+    m = reference_metrics_batch(clips)
+    return {k: m[k] for k in FEET_KEYS}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -110,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     names = sorted(p.stem for p in Path(args.source).glob("*.npz") if (Path(args.reference) / p.name).exists())
     if not names:
         raise SystemExit(f"no clip name in both {args.source} and {args.reference}")
-    clips, per_frame, step_s = {}, {}, []
+    clips, per_frame, step_s, streamed, references = {}, {}, [], [], []
     for name in names:
         src = MotionClip.load(Path(args.source) / f"{name}.npz")
         ref = MotionClip.load(Path(args.reference) / f"{name}.npz")
@@ -124,27 +149,32 @@ def main(argv: list[str] | None = None) -> int:
         v, w = local_motion(p, yaw, fps)
         q_ref = ref.joint_pos.double().numpy()
         v_ref, w_ref = local_motion(ref.root_pos.double().numpy(), _yaw_wxyz(ref.root_quat.double().numpy()), fps)
-        per_frame[name] = (q, v, w, q_ref, v_ref, w_ref, fps)
-        clips[name] = errors(q, v, w, q_ref, v_ref, w_ref)
+        z, z_ref = p[:, 2], ref.root_pos[:, 2].double().numpy()
+        per_frame[name] = (q, v, w, z, q_ref, v_ref, w_ref, z_ref, fps)
+        clips[name] = errors(q, v, w, q_ref, v_ref, w_ref, z, z_ref)
+        streamed.append(streamed_clip(q, p, np.asarray(yaw), ref))
+        references.append(ref)
         if args.baseline and (Path(args.baseline) / f"{name}.npz").exists():
             b = MotionClip.load(Path(args.baseline) / f"{name}.npz")
             vb, wb = local_motion(b.root_pos.double().numpy(), _yaw_wxyz(b.root_quat.double().numpy()), fps)
-            clips[name]["baseline"] = summarise(errors(b.joint_pos.double().numpy(), vb, wb, q_ref, v_ref, w_ref))
+            clips[name]["baseline"] = summarise(errors(b.joint_pos.double().numpy(), vb, wb, q_ref, v_ref, w_ref,
+                                                       b.root_pos[:, 2].double().numpy(), z_ref))
 
     longest = max(names, key=lambda n: clips[n]["frames"])
-    q, v, w, q_ref, v_ref, w_ref, fps = per_frame[longest]
+    q, v, w, z, q_ref, v_ref, w_ref, z_ref, fps = per_frame[longest]
     win = max(1, int(round(args.window_s * fps)))
     drift = []
     for a in range(0, len(q), win):
         b = min(a + win, len(q))
         drift.append({"start_s": a / fps, "end_s": b / fps,
-                      **summarise(errors(q[a:b], v[a:b], w[a:b], q_ref[a:b], v_ref[a:b], w_ref[a:b]))})
+                      **summarise(errors(q[a:b], v[a:b], w[a:b], q_ref[a:b], v_ref[a:b], w_ref[a:b], z[a:b], z_ref[a:b]))})
 
     report = {"run": str(args.run), "source": args.source, "reference": args.reference,
               "clips": {n: {**summarise(clips[n]), **({"baseline": clips[n]["baseline"]} if "baseline" in clips[n] else {})}
                         for n in names},
               "pooled": summarise(pool([clips[n] for n in names])),
               "drift": {"clip": longest, "window_s": args.window_s, "windows": drift},
+              "feet": {"streamed": feet(streamed), "reference": feet(references)},
               "runtime_step_ms_mean": 1e3 * float(np.mean(step_s)), "threads": args.threads,
               "faults": dict(rt.faults)}
     base = [n for n in names if "baseline" in clips[n]]
@@ -153,7 +183,8 @@ def main(argv: list[str] | None = None) -> int:
         report["pooled_baseline"] = summarise({"frames": sum(b["frames"] for b in bs),
                                                "q_abs": sum(b["joint_mae_deg"] * b["frames"] for b in bs),
                                                "v_sq": sum(b["root_vel_rmse"] ** 2 * b["frames"] for b in bs),
-                                               "w_sq": sum(b["yaw_rate_rmse"] ** 2 * b["frames"] for b in bs)})
+                                               "w_sq": sum(b["yaw_rate_rmse"] ** 2 * b["frames"] for b in bs),
+                                               "z_sq": sum((b["root_height_rmse_cm"] / 100) ** 2 * b["frames"] for b in bs)})
     if args.batched:
         from xmorph.causal.data import Pair
         from xmorph.causal.trainer import evaluate, load_student, prepare
@@ -169,10 +200,16 @@ def main(argv: list[str] | None = None) -> int:
     print(f"causal run {args.run}: streamed through CausalRetargeter.step, "
           f"{report['runtime_step_ms_mean']:.3f} ms/frame mean ({args.threads} thread(s)); faults {report['faults'] or 'none'}")
     hdr = f"{'clip':<22}{'frames':>8}{'joint MAE °':>13}{'root vel RMSE m/s':>19}{'yaw rate RMSE rad/s':>21}"
-    print(hdr)
+    print(hdr + f"{'root z RMSE cm':>16}")
     rows = [(n, report["clips"][n]) for n in names] + [("POOLED", report["pooled"])]
     for n, r in rows:
-        print(f"{n:<22}{r['frames']:>8}{r['joint_mae_deg']:>13.2f}{r['root_vel_rmse']:>19.3f}{r['yaw_rate_rmse']:>21.3f}")
+        print(f"{n:<22}{r['frames']:>8}{r['joint_mae_deg']:>13.2f}{r['root_vel_rmse']:>19.3f}{r['yaw_rate_rmse']:>21.3f}"
+              f"{r['root_height_rmse_cm']:>16.2f}")
+    f = report["feet"]
+    print(f"\nfeet (Table 1, pooled){'':<8}{'near the floor':>16}{'penetration p95 cm':>20}{'floating cm':>13}")
+    for side in ("streamed", "reference"):
+        r = f[side]
+        print(f"{side:<30}{r['near_ground_fraction']:>16.2f}{r['penetration_p95']:>20.2f}{r['floating_err']:>13.2f}")
     if base:
         print(f"\nbaseline ({args.baseline}) vs the same references:")
         print(hdr)

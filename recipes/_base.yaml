@@ -13,7 +13,8 @@ correct:                         # paper Table 9 (xmorph.correct.config) plus th
     grounding: 300.0
     smooth_joint_acc: 0.15       # 3 × Table 9: keeps the joint-acc. bar when the retargeter steps at the human's pace
   contact: {contact_speed: 0.1, own_contact: true}
-causal: {}                       # paper Table 7 (xmorph.causal.config)
+causal:                          # paper Table 7 (xmorph.causal.config), plus the root-height channel: integrated
+  model: {target_height: true}   # from v_z the live references sink or float and glide (docs/streaming.md, "Root height")
 ablation:                        # `xmorph run R --stages ablation` only: the paper's Table 2 ablation (docs/tracking.md)
   seeds: [1, 2, 3]               # a pair of teachers (raw / corrected references) per PPO seed: one pair moves ±20 %
   iterations: 0                  # PPO iterations per teacher (0: track.ppo.iterations); no wall-time limit

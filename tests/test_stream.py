@@ -175,3 +175,42 @@ def test_zmq_pipeline_30hz_loses_nothing(toy):
     refs, stats, sent = _pipeline(make(toy), frames, 30.0, "binary")
     assert [r.seq for r in refs] == list(range(30)) and stats.faults == {}
     assert 0.8 < sent.elapsed_s < 2.0
+
+
+def test_causal_accuracy_benchmark_reports_root_height_and_feet(tmp_path, capsys):
+    """benchmarks/causal_accuracy.py on a one-step G1 → Go2 run with a height channel: the root z RMSE is the
+    runtime's published height against the reference's, and the feet are Table 1's metrics of both sides."""
+    import importlib.util
+    import json
+    from pathlib import Path
+
+    from xmorph.causal.config import CausalConfig
+    from xmorph.causal.data import Pair, save_pairs
+    from xmorph.causal.trainer import train_causal
+    from xmorph.metrics import reference_metrics_batch
+    from xmorph.motion.synth import synthesize
+    from xmorph.spec import load_robot
+
+    g1, go2 = load_robot("g1"), load_robot("go2")
+    pairs = [Pair(f"walk{i}", synthesize(g1, "walk", seconds=2.0, seed=i).clip,
+                  synthesize(go2, "walk", seconds=2.0, seed=i).clip) for i in range(2)]
+    cfg = CausalConfig.from_mapping({"model": {"history": 8, "conv_channels": 8, "gru_hidden": 16, "head_hidden": 16,
+                                               "target_height": True},
+                                     "train": {"batch_size": 4, "steps": 1, "rollout": 2, "threads": 1,
+                                               "val_fraction": 0.5}})
+    train_causal(pairs, tmp_path / "run", cfg, np.asarray(go2.joint_limits), task="go2_locomotion")
+    save_pairs(tmp_path / "pairs", pairs)
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "causal_accuracy.py"
+    spec = importlib.util.spec_from_file_location("causal_accuracy", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    assert bench.main(["--run", str(tmp_path / "run"), "--source", str(tmp_path / "pairs" / "source"),
+                       "--reference", str(tmp_path / "pairs" / "target"), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    rt = CausalRetargeter.from_run(tmp_path / "run")
+    z = np.array([rt.step(f).root_pos[2] for f in clip_frames(pairs[0].source)])
+    z_ref = pairs[0].target.root_pos[:, 2].double().numpy()
+    assert report["clips"]["walk0"]["root_height_rmse_cm"] == pytest.approx(100 * np.sqrt(np.mean((z - z_ref) ** 2)))
+    reference = reference_metrics_batch([p.target for p in pairs])
+    assert report["feet"]["reference"] == {k: pytest.approx(reference[k]) for k in bench.FEET_KEYS}
+    assert 0.0 <= report["feet"]["streamed"]["near_ground_fraction"] <= 1.0
