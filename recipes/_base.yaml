@@ -31,15 +31,15 @@ profiles:
     causal:
       train: {steps: 40, batch_size: 32, val_every: 20, ckpt_every: 20, threads: 1}
     ablation: {seeds: [1], iterations: 2}
-  demo:                          # the embedded default (`make demo`): the quick presets, sized to ≤ 20 min in all
-    extends: quick
-    library: {source_minutes: 6.0, target_minutes: 6.0}
+  demo:                          # the embedded default (`make demo`): the quick presets, sized to ≤ 20 min in all;
+    extends: quick               # every training stage is capped by wall time too (a slow host trains fewer steps):
+    library: {source_minutes: 6.0, target_minutes: 6.0}   # 300 + 90 + 90 s here, teacher 400 s + student 120 s
     retarget:
-      train: {steps: 600, val_every: 200, ckpt_every: 200}
+      train: {steps: 600, val_every: 200, ckpt_every: 200, time_budget_s: 300.0}
     correct:
       train: {time_budget_s: 90.0}
     causal:
-      train: {steps: 400}
+      train: {steps: 400, time_budget_s: 90.0}
   quick:                         # this CPU: ≤ 15 min per training stage; the stages' own "quick" presets
     retarget:                    # (xmorph.retarget.config / xmorph.correct.config PROFILES) apply underneath
       train: {threads: 1}

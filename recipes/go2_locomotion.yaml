@@ -102,9 +102,9 @@ profiles:
       prior: {iterations: 2}
       references: {minutes: 0.5}
       student: {hidden: [64, 64], iterations: 2}
-  demo:                          # extends quick (recipes/_base.yaml): a 7-minute teacher, a 2-minute student
+  demo:                          # extends quick (recipes/_base.yaml): a 400-s teacher, a 2-minute student
     track:
-      ppo: {time_limit_s: 420}
+      ppo: {time_limit_s: 400}
       prior: {iterations: 80}
       student: {iterations: 80, time_limit_s: 120}
   quick:

@@ -211,6 +211,17 @@ def test_training_smoke_resume_and_learns(tmp_path):
     assert not load_student(tmp_path / "old.pt")[0].net.stateful
 
 
+
+def test_time_budget_stops_the_causal_training(tmp_path):
+    from xmorph.causal.trainer import train_causal
+
+    pairs, limits = synthetic_pairs(num_clips=3, frames=60, seed=2)
+    cfg = CausalConfig.from_mapping({"model": SMALL, "train": {"batch_size": 8, "steps": 50, "rollout": 2, "threads": 1,
+                                                               "val_fraction": 0.34, "time_budget_s": 1e-9}})
+    summary = train_causal(pairs, tmp_path, cfg, limits)
+    assert summary["steps"] == 1 and summary["stopped_by"] == "time_budget" and summary["last"]["val"]
+    assert torch.load(tmp_path / "checkpoint.pt", weights_only=False)["step"] == 1
+
 def test_train_causal_command(tmp_path, capsys):
     import argparse
     import json

@@ -124,7 +124,10 @@ def test_quick_start(tmp_path):
     assert run_doc("index.md", tmp_path, env) == 6
     run = tmp_path / "out" / "quickstart" / "run"
     report = json.loads((run / "report.json").read_text())
-    assert len(report["stages"]) == 10 and report["media"]["reference_video"]
+    assert len(report["stages"]) == 11 and report["media"]["reference_video"]
+    causal = report["stages"]["evaluate_causal"]["figures"]
+    assert causal["held_out_clips"] == report["stages"]["evaluate"]["figures"]["held_out_clips"]
+    assert causal["streamed"]["frames"] == sum(c["frames"] for c in causal["clips"].values()) > 0
     assert all((run / path).is_file() for path in report["media"]["curves"].values())
     assert (tmp_path / "out" / "quickstart" / "skill" / "corrected.npz").is_file()
 

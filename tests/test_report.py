@@ -64,5 +64,12 @@ def test_report_links_curves_and_video_and_rebuilds_only_stale_media(tmp_path):
 
 def test_report_without_media_writes_only_tables(tmp_path):
     out, report = _run(tmp_path)
+    errors = {"joint_mae_deg": 6.25, "root_vel_rmse": 0.23, "yaw_rate_rmse": 0.1, "root_height_rmse_cm": 2.8}
+    feet = {"near_ground_fraction": 0.61, "penetration_p95": 0.6, "floating_err": 1.43}
+    report["stages"]["evaluate_causal"] = {"seconds": 1.0, "figures": {"streamed": errors, "feet": {
+        "streamed": feet, "reference": {**feet, "penetration_p95": 0.12}}}}
     write_report(report, out, media=False)
-    assert "## Videos" not in (out / "report.md").read_text() and not (out / "report").exists()
+    md = (out / "report.md").read_text()
+    assert "## Videos" not in md and not (out / "report").exists()
+    assert "| Root height RMSE (cm) | 2.8 |" in md
+    assert "| streamed | 0.61 | 0.6 | 1.43 |" in md and "| corrected reference | 0.61 | 0.12 | 1.43 |" in md

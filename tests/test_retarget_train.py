@@ -71,6 +71,17 @@ def test_seed_and_resume_are_deterministic(task, data, run, tmp_path):
     assert any(not torch.equal(a[k], d[k]) for k in a if k.startswith("encoders"))
 
 
+
+def test_time_budget_stops_validates_and_saves(task, data, tmp_path):
+    """A spent ``train.time_budget_s`` ends training after the step that spent it, validated and checkpointed."""
+    cfg = tiny_config()
+    cfg.train.steps, cfg.train.val_every, cfg.train.ckpt_every, cfg.train.time_budget_s = 50, 100, 100, 1e-9
+    summary = train(task, cfg, *data, tmp_path, progress=False)
+    assert summary["steps"] == 1 and summary["stopped_by"] == "time_budget"
+    assert torch.load(tmp_path / "last.pt", weights_only=False)["step"] == 1 and (tmp_path / "best.pt").is_file()
+    rows = [json.loads(line) for line in (tmp_path / "metrics.jsonl").read_text().splitlines()]
+    assert any(r["step"] == 1 and "val_total" in r for r in rows)
+
 def test_inference_whole_clips(task, run):
     out, _ = run
     clip = synthetic_clip(task.source, frames=101, speed=0.6, name="odd")

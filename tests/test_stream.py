@@ -186,6 +186,7 @@ def test_causal_accuracy_benchmark_reports_root_height_and_feet(tmp_path, capsys
 
     from xmorph.causal.config import CausalConfig
     from xmorph.causal.data import Pair, save_pairs
+    from xmorph.causal.evaluate import FEET_KEYS
     from xmorph.causal.trainer import train_causal
     from xmorph.metrics import reference_metrics_batch
     from xmorph.motion.synth import synthesize
@@ -212,5 +213,16 @@ def test_causal_accuracy_benchmark_reports_root_height_and_feet(tmp_path, capsys
     z_ref = pairs[0].target.root_pos[:, 2].double().numpy()
     assert report["clips"]["walk0"]["root_height_rmse_cm"] == pytest.approx(100 * np.sqrt(np.mean((z - z_ref) ** 2)))
     reference = reference_metrics_batch([p.target for p in pairs])
-    assert report["feet"]["reference"] == {k: pytest.approx(reference[k]) for k in bench.FEET_KEYS}
+    assert report["feet"]["reference"] == {k: pytest.approx(reference[k]) for k in FEET_KEYS}
     assert 0.0 <= report["feet"]["streamed"]["near_ground_fraction"] <= 1.0
+
+
+def test_evaluate_streaming_names_a_reference_that_does_not_match_its_source(toy):
+    from xmorph.causal.evaluate import evaluate_streaming
+    from xmorph.errors import XMorphError
+
+    pair = toy[0][0]
+    short = pair.target.slice(0, pair.target.num_frames - 5)
+    short.name = "walk_short"
+    with pytest.raises(XMorphError, match=r"walk_short: the reference has 55 frames .* source 60"):
+        evaluate_streaming(make(toy), [pair.source], [short])

@@ -3,9 +3,9 @@
 1. Specs: for every shipped robot validate the spec, check FK against MuJoCo, hold the standing pose
    for 2 s in simulation and render it; for every shipped task validate and render source | target.
 2. Pipeline: ``xmorph run go2_locomotion --profile demo`` — synthesized G1 and Go2 libraries →
-   retargeter → corrector → causal retargeter → PPO teacher → student → Table 1 and Table 2 on the
-   held-out G1 clips, the stages' quick presets cut down to ≤ 20 minutes on a 2-core CPU (cached: a
-   second run takes seconds). ``--profile smoke`` makes every stage tiny instead.
+   retargeter → corrector → causal retargeter → PPO teacher → student → Table 1, the causal retargeter's
+   streamed errors and Table 2 on the held-out G1 clips, the stages' quick presets cut down to ≤ 20 minutes
+   on a 2-core CPU (cached: a second run takes seconds). ``--profile smoke`` makes every stage tiny instead.
    The run's report renders a held-out clip as G1 source | raw Go2 reference | corrected reference, and the
    student tracking its worst | best held-out clip in MuJoCo with the reference as a ghost.
 Writes ``OUT/<name>.png``, ``OUT/run/`` (report.md, report/ videos and curves) and ``OUT/summary.json``;
@@ -57,6 +57,7 @@ def run_pipeline_demo(out: Path, console: Console, quiet: bool, profile: str = "
             "videos": [str(run / v) for v in (media["reference_video"], media["tracked_video"]) if v],
             "held_out_clips": evaluation["held_out_clips"], "reference_raw": evaluation["reference_raw"],
             "reference_corrected": evaluation["reference_corrected"], "tracking": tracking["tracking"],
+            "causal_streamed": report["stages"]["evaluate_causal"]["figures"]["streamed"],
             "stages": list(report["stages"])}
 
 
@@ -75,6 +76,10 @@ def _headline_table(pipeline: dict) -> Table:
         if key in tracked:
             table.add_row(f"student tracking {key} ({unit})", "", f"{tracked[key]:.3g}")
     table.add_row("student falls / clips", "", f"{tracked.get('falls', '?')} / {tracked.get('clips', '?')}")
+    from xmorph.pipeline.report import STREAM_ERRORS
+
+    for key, label in STREAM_ERRORS:
+        table.add_row(f"causal stream vs corrected: {label}", "", f"{pipeline['causal_streamed'][key]:.3g}")
     return table
 
 

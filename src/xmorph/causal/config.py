@@ -51,6 +51,7 @@ class TrainConfig:
     batch_size: int = 256
     epochs: int = 50
     steps: int = 0                 # optimiser steps; 0 = epochs × (training frames / (batch × rollout))
+    time_budget_s: float = 0.0     # 0 = none; else stop after this many seconds of training (validated, saved)
     lr: float = 5e-4
     weight_decay: float = 1e-4
     rollout: int = 8               # consecutive frames per sample, fed with the student's own outputs

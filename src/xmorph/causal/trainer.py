@@ -189,7 +189,8 @@ def _train(pairs, out: Path, cfg: CausalConfig, limits, task, resume, progress) 
     log = (out / "metrics.jsonl").open("a")
     start, record = time.perf_counter(), {}
     net.train()
-    while step < steps:
+    stopped = False
+    while step < steps and not stopped:
         src, tgt = sampler.sample(tc.batch_size, gen)
         terms = rollout_loss(net, loss, src.to(device), tgt.to(device), tc.prev_noise_std, tc.prev_noise_prob, gen)
         total = total_loss(terms)
@@ -199,10 +200,12 @@ def _train(pairs, out: Path, cfg: CausalConfig, limits, task, resume, progress) 
             torch.nn.utils.clip_grad_norm_(net.parameters(), tc.grad_clip)
         opt.step()
         step += 1
-        if step % tc.log_every == 0 or step == steps or step % tc.val_every == 0:
+        stopped = bool(tc.time_budget_s) and time.perf_counter() - start > tc.time_budget_s
+        final = stopped or step == steps
+        if step % tc.log_every == 0 or final or step % tc.val_every == 0:
             record = {"step": step, "steps": steps, "loss": total.item(), **{k: v.item() for k, v in terms.items()},
                       "elapsed_s": round(time.perf_counter() - start, 2)}
-            if val.names and (step % tc.val_every == 0 or step == steps):
+            if val.names and (step % tc.val_every == 0 or final):
                 record["val"] = evaluate(student, val, tgt_stats, n_t)
                 if best is None or record["val"]["joint_mae_deg"] < best:
                     best = record["val"]["joint_mae_deg"]
@@ -213,8 +216,9 @@ def _train(pairs, out: Path, cfg: CausalConfig, limits, task, resume, progress) 
         if step % tc.ckpt_every == 0:
             save()
     net.eval()
-    summary = {"run": str(out), "steps": step, "train_clips": len(train.names), "val_clips": len(val.names),
-               "last": record, "val": evaluate(student, val, tgt_stats, n_t) if val.names else None}
+    summary = {"run": str(out), "steps": step, "stopped_by": "time_budget" if stopped else "steps",
+               "train_clips": len(train.names), "val_clips": len(val.names), "last": record,
+               "val": evaluate(student, val, tgt_stats, n_t) if val.names else None}
     save(summary)
     log.close()
     return summary

@@ -39,6 +39,10 @@ TABLE1 = [("root_speed_p95", "Root speed p95 (m/s)"), ("foot_slip", "Foot slip (
           ("floating_err", "Floating err. (cm)"), ("joint_acc_p95", "Joint acc. p95 (rad/s²)"),
           ("airborne_fraction", "Frames with every foot up (share; extra: a walk that hovers)")]
 
+STREAM_ERRORS = [("joint_mae_deg", "Joint MAE (deg)"), ("root_vel_rmse", "Root vel. RMSE (m/s)"),
+                 ("yaw_rate_rmse", "Yaw-rate RMSE (rad/s)"), ("root_height_rmse_cm", "Root height RMSE (cm)")]
+STREAM_FEET = [("near_ground_fraction", "feet near the floor (share)"), ("penetration_p95", "penetration p95 (cm)"),
+               ("floating_err", "floating err. (cm)")]
 
 TABLE2 = [("joint_mae", "Joint MAE (deg)"), ("root_vel_rmse", "Root vel. RMSE (m/s)"), ("yaw_rate_rmse", "Yaw-rate RMSE (rad/s)"),
           ("base_height_std", "Base height std (cm)"), ("foot_slip", "Foot slip (cm/s)"), ("fall_rate", "Falls (fraction)")]
@@ -85,6 +89,18 @@ def table1(raw: dict, corrected: dict) -> list[str]:
         change = f"{100 * (b - a) / a:+.1f}%" if isinstance(a, float) and isinstance(b, float) and a else "—"
         rows.append(f"| {label} | {_fmt(a)} | {_fmt(b)} | {change} |")
     return rows
+
+
+def causal_tables(figures: dict) -> list[str]:
+    """The evaluate_causal stage's pooled errors and the feet of the stream and of its references (markdown)."""
+    streamed, feet = figures["streamed"], figures["feet"]
+    lines = ["| metric | streamed |", "|---|---|"]
+    lines += [f"| {label} | {_fmt(streamed[key])} |" for key, label in STREAM_ERRORS]
+    lines += ["", "| feet (Table 1) | " + " | ".join(label for _, label in STREAM_FEET) + " |",
+              "|---|" + "---|" * len(STREAM_FEET)]
+    for side, name in (("streamed", "streamed"), ("reference", "corrected reference")):
+        lines.append(f"| {name} | " + " | ".join(_fmt(feet[side][key]) for key, _ in STREAM_FEET) + " |")
+    return lines
 
 
 def _rows(path: Path) -> list[dict]:
@@ -198,6 +214,10 @@ def write_report(report: dict, out: Path, media: bool = True) -> None:
     if evaluation:
         lines += ["", "## Reference quality (paper Table 1 layout)", ""]
         lines += table1(evaluation["reference_raw"], evaluation["reference_corrected"])
+    causal = report["stages"].get("evaluate_causal", {}).get("figures", {})
+    if causal:
+        lines += ["", "## Causal retargeter streamed on the held-out clips, against the corrected references", ""]
+        lines += causal_tables(causal)
     tracking = report["stages"].get("evaluate_tracker", {}).get("figures", {})
     if tracking:
         randomised = tracking.get("tracking_randomised")  # absent with metrics.randomised: false

@@ -118,7 +118,7 @@ def run_retarget_train(ctx: StageContext) -> dict:
                        file=str(ctx.recipe.file))
     summary = train(ctx.task, cfg, _clips(lib / "source" / "clips", _split(ctx, "train")), _clips(lib / "target" / "clips"),
                     ctx.out, resume=ctx.resume, progress=ctx.progress)
-    return {k: summary[k] for k in ("steps", "best_val", "seconds") if k in summary}
+    return {k: summary[k] for k in ("steps", "stopped_by", "best_val", "seconds") if k in summary}
 
 
 def run_retarget(ctx: StageContext) -> dict:
@@ -222,6 +222,22 @@ def run_evaluate(ctx: StageContext) -> dict:
     return {"held_out_clips": held, "reference_raw": raw, "reference_corrected": corrected}
 
 
+def run_evaluate_causal(ctx: StageContext) -> dict:
+    """The causal retargeter streamed frame by frame through the runtime on the held-out G1 clips, against their
+    offline corrected references: joint, root velocity, yaw-rate and root height errors and Table 1's feet of
+    both (:func:`xmorph.causal.evaluate.evaluate_streaming`)."""
+    from xmorph.causal.data import load_pairs
+    from xmorph.causal.evaluate import evaluate_streaming
+    from xmorph.interfaces.runtime import CausalRetargeter
+
+    held = set(_held_out(ctx))
+    pairs = [p for p in load_pairs(ctx.inputs["correct"] / "pairs") if p.name in held]
+    result = evaluate_streaming(CausalRetargeter.from_run(ctx.inputs["causal_train"]), [p.source for p in pairs],
+                                [p.target for p in pairs], ctx.task.target)
+    return {"held_out_clips": [p.name for p in pairs], "runtime_step_ms_mean": result["runtime_step_ms_mean"],
+            "streamed": result["pooled"], "feet": result["feet"], "clips": result["clips"], "faults": result["faults"]}
+
+
 def run_ablation(ctx: StageContext) -> dict:
     """The paper's ablation (Table 2): per seed of the ``ablation`` section, a teacher trained on the raw and one
     on the corrected references of the training clips, both run on the held-out corrected references."""
@@ -246,6 +262,8 @@ STAGES: list[Stage] = [
     Stage("track_student", run_track_student, ("library", "correct", "track_teacher"), ("track",),
           "distil the deployable student"),
     Stage("evaluate", run_evaluate, ("library", "retarget", "correct"), ("metrics",), "reference metrics, raw vs corrected"),
+    Stage("evaluate_causal", run_evaluate_causal, ("library", "correct", "causal_train"), (),
+          "the causal retargeter streamed on the held-out clips vs the corrected references"),
     Stage("evaluate_tracker", run_evaluate_tracker, ("library", "correct", "track_student"), ("metrics",),
           "tracking metrics of the student (Table 2)"),
     Stage("ablation", run_ablation, ("library", "retarget", "correct"), ("track", "ablation"),

@@ -97,6 +97,7 @@ class TrainConfig:
     window: int = 64
     stride: int = 20
     steps: int = 300_000          # generator steps (≈ 3001 epochs of the authors' data)
+    time_budget_s: float = 0.0    # 0 = none; else stop after this many seconds of training (validated, saved)
     val_fraction: float = 0.1
     val_every: int = 500          # steps between validations ("epochs" of the CLI's progress)
     ckpt_every: int = 500

@@ -188,9 +188,9 @@ def _train(task: TaskSpec, cfg: RetargetConfig, source_clips: list[MotionClip], 
     fps = fps.pop()
     ckpt = torch.load(out / "last.pt", weights_only=False) if resume and (out / "last.pt").exists() else None
     if ckpt is not None:  # the run's own settings, except how far to go
-        steps = cfg.train.steps
+        steps, budget = cfg.train.steps, cfg.train.time_budget_s
         cfg = config_from_dict(ckpt["config"])
-        cfg.train.steps = steps
+        cfg.train.steps, cfg.train.time_budget_s = steps, budget
     robots = {"source": task.source, "target": task.target}
     layouts = {s: feature_layout(robots[s], cfg.model) for s in robots}
     splits = {"source": _split(source_clips, task.source, cfg, seed), "target": _split(target_clips, task.target, cfg, seed)}
@@ -267,8 +267,19 @@ def _train(task: TaskSpec, cfg: RetargetConfig, source_clips: list[MotionClip], 
 
         bar = tqdm(total=cfg.train.steps, initial=step, desc=f"retarget {task.name}", unit="step")
     B, t0, last = cfg.train.batch_size, time.perf_counter(), {}
+
+    def out_of_time() -> bool:
+        """``train.time_budget_s`` spent, by rank 0's clock (broadcast, so every rank stops on the same step)."""
+        if not cfg.train.time_budget_s:
+            return False
+        flag = torch.tensor([float(time.perf_counter() - t0 > cfg.train.time_budget_s)], device=device)
+        if world > 1:
+            dist.broadcast(flag, 0)
+        return bool(flag.item())
+
     net.train()
-    while step < cfg.train.steps:
+    stopped = False
+    while step < cfg.train.steps and not stopped:
         idx = {s: torch.randint(len(train_w[s]), (B,), generator=gen) for s in train_w}
         td = TensorDict({(s, "features"): train_w[s][idx[s].to(device)] for s in train_w}, batch_size=[])
         losses = loss_fn(td)
@@ -287,6 +298,8 @@ def _train(task: TaskSpec, cfg: RetargetConfig, source_clips: list[MotionClip], 
             opt_d.step()
             last["loss_disc"] = d.item()
         step += 1
+        stopped = out_of_time()
+        final = stopped or step == cfg.train.steps
         last.update({k: losses[k].item() for k in loss_fn.loss_keys}, loss_total=g.item())
         if bar is not None:
             bar.update(1)
@@ -296,20 +309,20 @@ def _train(task: TaskSpec, cfg: RetargetConfig, source_clips: list[MotionClip], 
             continue
         if step % cfg.train.log_every == 0:
             record({"step": step, "time_s": time.perf_counter() - t0, **last})
-        if step % cfg.train.val_every == 0 or step == cfg.train.steps:
+        if step % cfg.train.val_every == 0 or final:
             metrics = validate(loss_fn, val_w, B)
             record({"step": step, **metrics})
             if metrics["val_total"] < best:
                 best = metrics["val_total"]
                 checkpoint(out / "best.pt")
-        if step % cfg.train.ckpt_every == 0 or step == cfg.train.steps:
+        if step % cfg.train.ckpt_every == 0 or final:
             checkpoint(out / "last.pt")
     if bar is not None:
         bar.close()
     if run is not None:
         run.finish()
     summary = {"task": task.name, "steps": step, "best_val": best, "out": str(out), "last": last,
-               "seconds": time.perf_counter() - t0}
+               "seconds": time.perf_counter() - t0, "stopped_by": "time_budget" if stopped else "steps"}
     if world > 1:
         dist.barrier()
     return summary
