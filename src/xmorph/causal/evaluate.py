@@ -30,12 +30,6 @@ FEET_KEYS = ("near_ground_fraction", "penetration_p95", "floating_err")
 ERROR_SUMS = ("frames", "q_abs", "v_sq", "w_sq", "z_sq")
 
 
-def yaw_wxyz(q: np.ndarray) -> np.ndarray:
-    """[T] yaw (rad) of [T, 4] (w, x, y, z) quaternions."""
-    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-
-
 def local_motion(pos: np.ndarray, yaw: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray]:
     """([T, 2] horizontal velocity in the heading frame (m/s), [T] yaw rate (rad/s)) of a root trajectory
     ``pos`` [T, 3] (m), ``yaw`` [T] (rad); the last frame repeats the one before."""
@@ -73,8 +67,10 @@ def stream_clip(rt, clip):
 def trajectory(clip) -> dict:
     """The arrays the errors compare (float64): joints [T, n] (rad), heading-frame velocity [T, 2], yaw rate [T],
     root height [T] (m)."""
+    from xmorph.track.quat import yaw
+
     pos = clip.root_pos.double().numpy()
-    v, w = local_motion(pos, yaw_wxyz(clip.root_quat.double().numpy()), clip.fps)
+    v, w = local_motion(pos, yaw(clip.root_quat.double()).numpy(), clip.fps)
     return {"q": clip.joint_pos.double().numpy(), "v": v, "w": w, "z": pos[:, 2]}
 
 
@@ -122,8 +118,9 @@ def evaluate_streaming(rt, sources: list, references: list, spec=None, window_s:
             raise XMorphError(f"{ref.name}: reference joints {list(ref.joint_names)} differ from the causal run's "
                               f"target joints {list(rt.meta['target_joints'])} — use references of the run's robot")
         out, dt = stream_clip(rt, src)
-        paths[ref.name] = (trajectory(out), trajectory(ref), ref.fps)
-        e = errors(*paths[ref.name][:2])
+        out_path, ref_path = trajectory(out), trajectory(ref)
+        paths[ref.name] = (out_path, ref_path, ref.fps)
+        e = errors(out_path, ref_path)
         sums.append(e)
         clips[ref.name] = summarise(e)
         streamed.append(out)
@@ -142,4 +139,4 @@ def evaluate_streaming(rt, sources: list, references: list, spec=None, window_s:
 
 
 __all__ = ["FEET_KEYS", "errors", "evaluate_streaming", "feet", "local_motion", "pool", "stream_clip", "summarise",
-           "trajectory", "yaw_wxyz"]
+           "trajectory"]
