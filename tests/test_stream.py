@@ -61,6 +61,16 @@ def test_malformed_messages_raise(payload):
         decode(payload)
 
 
+def stream_and_module(student, src, tgt, meta, clip):
+    """(the runtime's frames for ``clip``, the module's whole-clip output [T, C] denormalised)."""
+    rt = CausalRetargeter(student, src, tgt, meta)
+    outs = [rt.step(f) for f in clip_frames(clip)]
+    x = src.normalize(causal_source_features(clip)).float()
+    with torch.no_grad():
+        td = student.set_recurrent_mode(True)(TensorDict({"source": x[None]}, [1, x.shape[0]]))
+    return rt, outs, tgt.denormalize(td["target"][0].double()).numpy()
+
+
 @pytest.mark.parametrize("recurrence", ["stream", "window"])
 def test_runtime_matches_the_module(toy, recurrence):
     pairs, student, src, tgt, meta = toy
@@ -69,13 +79,7 @@ def test_runtime_matches_the_module(toy, recurrence):
         student = build_student(src.mean.numel(), tgt.mean.numel(),
                                 ModelConfig(history=8, conv_channels=16, gru_hidden=32, head_hidden=32,
                                             recurrence="window")).eval()
-    clip = pairs[0].source
-    rt = CausalRetargeter(student, src, tgt, meta)
-    outs = [rt.step(f) for f in clip_frames(clip)]
-    x = src.normalize(causal_source_features(clip)).float()
-    with torch.no_grad():
-        td = student.set_recurrent_mode(True)(TensorDict({"source": x[None]}, [1, x.shape[0]]))
-    ref = tgt.denormalize(td["target"][0].double()).numpy()
+    rt, outs, ref = stream_and_module(student, src, tgt, meta, pairs[0].source)
     got = np.stack([o.dof_pos for o in outs])
     np.testing.assert_allclose(got, ref[:, :4], atol=1e-4)
     assert rt.faults == {} and all(o.is_finite() for o in outs)
@@ -91,13 +95,8 @@ def test_runtime_height_channel_sets_the_root_height():
                                         target_height=True)).eval()
     meta = {"fps": 30.0, "source_joints": pairs[0].source.joint_names, "target_joints": pairs[0].target.joint_names,
             "limits": (limits * 10).tolist(), "start_height": 5.0, "target_height": True}
-    clip = pairs[0].source
-    rt = CausalRetargeter(student, src, tgt, meta)
-    outs = [rt.step(f) for f in clip_frames(clip)]
-    x = src.normalize(causal_source_features(clip)).float()
-    with torch.no_grad():
-        td = student.set_recurrent_mode(True)(TensorDict({"source": x[None]}, [1, x.shape[0]]))
-    height = tgt.denormalize(td["target"][0].double()).numpy()[:, -1]
+    _, outs, module = stream_and_module(student, src, tgt, meta, pairs[0].source)
+    height = module[:, -1]
     np.testing.assert_allclose([o.root_pos[2] for o in outs], height, atol=1e-4)
     assert abs(outs[-1].root_pos[2] - 5.0) > 1.0       # not the start height the leaky integration would pull to
 
