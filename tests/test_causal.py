@@ -38,6 +38,9 @@ def test_config_unknown_key_names_file_and_key():
     assert err.value.key == "causal.modle" and err.value.problem == "unknown key" and "valid:" in err.value.fix
     with pytest.raises(SpecError):
         CausalConfig.from_mapping({"train": {"lr": "fast"}}, "r.yaml", "causal")
+    with pytest.raises(SpecError) as err:
+        CausalConfig.from_mapping({"train": {"time_budget_s": -5}}, "r.yaml", "causal")
+    assert err.value.key == "causal.train.time_budget_s" and "0 for no limit" in err.value.fix
     assert CausalConfig.from_mapping({"train": {"lr": 1}}).train.lr == 1.0
 
 

@@ -129,3 +129,5 @@ def test_config_defaults_and_errors():
         build_config({"optimiser": {}})
     with pytest.raises(SpecError, match=r"r\.yaml.*retarget\.loss\.swing_scale: must be ≥ 0"):
         build_config({"loss": {"swing_scale": -0.5}}, file="r.yaml")
+    with pytest.raises(SpecError, match=r"r\.yaml.*retarget\.train\.time_budget_s: must be ≥ 0"):
+        build_config({"train": {"time_budget_s": -1.0}}, file="r.yaml")

@@ -119,6 +119,9 @@ class CausalConfig:
                 raise SpecError(file, f"{key}.model.{name}", f"{getattr(m, name)} is not positive", "give ≥ 1")
         if t.batch_size < 1 or t.rollout < 1:
             raise SpecError(file, f"{key}.train", "batch_size and rollout must be ≥ 1")
+        if t.time_budget_s < 0:
+            raise SpecError(file, f"{key}.train.time_budget_s", f"must be ≥ 0, got {t.time_budget_s}",
+                            "give the seconds of training to allow, or 0 for no limit")
         if not 0.0 <= t.prev_noise_prob <= 1.0:
             raise SpecError(file, f"{key}.train.prev_noise_prob", f"{t.prev_noise_prob} is not a probability")
 

@@ -194,6 +194,9 @@ def build_config(data: dict[str, Any] | None = None, *, task: str = "", profile:
     if cfg.loss.swing_scale < 0:
         raise SpecError(file, "retarget.loss.swing_scale", f"must be ≥ 0, got {cfg.loss.swing_scale}",
                         "use the target/source leg-swing amplitude ratio, or 0 for the speed mapping's vmax ratio")
+    if cfg.train.time_budget_s < 0:
+        raise SpecError(file, "retarget.train.time_budget_s", f"must be ≥ 0, got {cfg.train.time_budget_s}",
+                        "give the seconds of training to allow, or 0 for no limit")
     return cfg
 
 
