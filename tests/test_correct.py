@@ -36,7 +36,7 @@ def test_config_defaults_are_table9_and_appendix_c():
     assert vars(cfg.loss) == dict(preserve_joints=10.0, preserve_root_vel_xy=0.5, preserve_root_vel_z=1.0,
                                   preserve_yaw_rate=0.5, smooth_residual=0.05, smooth_joint_vel=0.05,
                                   smooth_joint_acc=0.05, skating=1.0, scuffing=0.0, grounding=25.0, clearance=0.0,
-                                  support=0.0, joint_limits=0.01, joint_acc_norm="input")
+                                  support=0.0, balance=0.0, joint_limits=0.01, joint_acc_norm="input")
     assert (cfg.train.batch_size, cfg.train.epochs, cfg.train.lr, cfg.train.weight_decay) == (4, 100, 3e-4, 1e-5)
     assert cfg.contact.ground_margin == 0.025
     authors = CorrectConfig.from_mapping({}, profile="authors")
@@ -138,6 +138,38 @@ def test_loss_terms_zero_exactly_when_they_should():
     assert L.joint_preservation(q2, q, pad) == 0
 
 
+
+def test_support_margin_and_balance():
+    """A 1 m square of feet, counter-clockwise: the margin is the distance to the nearest edge inside, negative
+    outside; two feet down give −(distance to their line), one gives NaN. ``balance`` is 0 for a centre of mass
+    2 cm inside feet that touch the floor, and its gradient moves an outside one in."""
+    from xmorph.motion import contact_terms as C
+
+    sq = torch.tensor([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    every = torch.ones(4, dtype=torch.bool)
+    margin = lambda p, down=every: float(C.support_margin(torch.tensor(p), sq, down))
+    assert margin([0.5, 0.5]) == pytest.approx(0.5) and margin([0.9, 0.5]) == pytest.approx(0.1)
+    assert margin([1.2, 0.5]) == pytest.approx(-0.2)
+    three = torch.tensor([True, True, False, True])            # the triangle (0,0) (1,0) (0,1)
+    assert margin([0.2, 0.2], three) == pytest.approx(0.2) and margin([0.6, 0.6], three) < 0
+    two = torch.tensor([True, False, True, False])             # the diagonal
+    assert margin([0.5, 0.5], two) == pytest.approx(0.0, abs=1e-7) and margin([1.0, 0.0], two) == pytest.approx(-0.5 ** 0.5)
+    assert math.isnan(margin([0.5, 0.5], torch.tensor([True, False, False, False])))
+
+    feet = sq.expand(1, T, 4, 2)
+    still = torch.ones(1, T)
+    h = torch.zeros(1, T, 4)
+    com = torch.full((1, T, 2), 0.5)
+    assert float(C.balance(com, feet, h, still, 0.02, 0.03)) == 0
+    assert float(C.balance(com, feet, h + 0.01, still, 0.02, 0.03)) == pytest.approx(1e-4)   # feet hover 1 cm
+    assert float(C.balance(com, feet, h + 0.05, still, 0.02, 0.03)) == 0                      # no foot down
+    outside = torch.full((1, T, 2), 1.1).requires_grad_(True)
+    loss = C.balance(outside, feet, h, still, 0.02, 0.03)
+    assert float(loss) == pytest.approx(0.12 ** 2)
+    (grad,) = torch.autograd.grad(loss, outside)
+    assert (grad[..., 0] > 0).all() and (grad[..., 1] == 0).all()   # descending it moves the CoM inwards (−x)
+    assert float(C.balance(outside, feet, h, torch.zeros(1, T), 0.02, 0.03)) == 0            # no still frame
+
 def test_soft_contact_rule():
     from xmorph.correct.config import ContactConfig
     from xmorph.correct.losses import soft_contact
@@ -162,6 +194,26 @@ def test_corrector_loss_zero_on_a_clean_standing_clip(go2):
     assert float(CorrectorLoss(go2)(make_corrector(go2)(sunk))["raw", "grounding"]) == pytest.approx(0.05 ** 2,
                                                                                                       abs=2e-5)
 
+
+
+def test_balance_asks_a_go2_lifting_a_paw_to_shift_its_weight(go2):
+    """Standing on four feet the CoM is 14 cm inside them (balance 0). With the FR paw lifted 7 cm it sits on
+    the FL–RR diagonal, the edge of the three feet left: short of the 2-cm margin (≈ 0.02²). A clip that moves
+    at 0.75 m/s has no still frame, so the term is 0 there."""
+    from xmorph.correct import CorrectorLoss, make_corrector, prepare_batch
+
+    model, loss = make_corrector(go2), CorrectorLoss(go2)
+    balance = lambda clip: float(loss(model(prepare_batch([clip], go2)))["raw", "balance"])
+    clip = standing(go2)
+    assert balance(clip) < 1e-8
+    q = clip.joint_pos.clone()
+    for joint in ("FR_thigh_joint", "FR_calf_joint"):
+        q[:, go2.joint_names.index(joint)] -= 0.3
+    clip.data["joint_pos"] = q
+    assert balance(clip) == pytest.approx(0.02 ** 2, rel=0.2)
+    clip.data["root_pos"] = clip.root_pos + torch.linspace(0, 0.5, clip.num_frames, dtype=torch.float64)[:, None] * \
+        torch.tensor([1.0, 0.0, 0.0], dtype=torch.float64)
+    assert balance(clip) == 0
 
 def test_contact_from_the_lowest_foot(go2):
     """A clip standing 10 cm above the floor: no contact measured from the floor, full contact from its lowest foot

@@ -131,6 +131,20 @@ def test_airborne_fraction_counts_frames_with_every_foot_up(go2):
     assert reference_metrics_batch(clips, go2)["airborne_fraction"] == pytest.approx(0.75)   # frame-weighted
 
 
+
+def test_unbalanced_fraction_counts_still_frames_off_their_feet(go2):
+    """Standing on four feet: every frame still and balanced. Both front paws lifted 7 cm (two feet down, CoM
+    between the front and rear legs): unbalanced. Moving at 0.5 m/s or turning at 1 rad/s: no still frame."""
+    assert reference_metrics(make_clip(go2), go2)["still_fraction"] == 1.0
+    assert reference_metrics(make_clip(go2), go2)["unbalanced_fraction"] == 0.0
+    q = np.tile(stand_pose(go2), (90, 1))
+    for joint in ("FR_thigh_joint", "FR_calf_joint", "FL_thigh_joint", "FL_calf_joint"):
+        q[:, go2.joint_names.index(joint)] -= 0.3
+    assert reference_metrics(make_clip(go2, joint_pos=q), go2)["unbalanced_fraction"] == 1.0
+    for moving in (make_clip(go2, velocity=(0.5, 0.0, 0.0)), make_clip(go2, yaw_rate=1.0)):
+        m = reference_metrics(moving, go2)
+        assert m["still_fraction"] == 0.0 and math.isnan(m["unbalanced_fraction"])
+
 def test_batch_is_frame_weighted(go2):
     still, moving = make_clip(go2, frames=50), make_clip(go2, frames=150, velocity=(1.5, 0, 0))
     m = reference_metrics_batch([still, moving], go2)

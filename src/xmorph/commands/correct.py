@@ -160,8 +160,10 @@ def cmd_eval_references(args) -> int:
     table.add_row("Corrected", *[f"{m[k]['corrected']:.3f}" for k in TABLE1_NAMES])
     table.add_row("Relative change", *[f"{m[k]['reduction_pct']:.1f}%" for k in TABLE1_NAMES])
     table.add_row("Paper bar met", *["yes" if result["bar"][k]["ok"] else "no" for k in TABLE1_NAMES])
-    table.caption = (f"frames with every foot up (a walk that hovers): raw {result['raw_all']['airborne_fraction']:.1%}, "
-                     f"corrected {result['corrected_all']['airborne_fraction']:.1%}")
+    raw, corrected = result["raw_all"], result["corrected_all"]
+    table.caption = (f"frames with every foot up (a walk that hovers): raw {raw['airborne_fraction']:.1%}, corrected "
+                     f"{corrected['airborne_fraction']:.1%}; still frames off balance (CoM outside the feet down): "
+                     f"raw {raw['unbalanced_fraction']:.1%}, corrected {corrected['unbalanced_fraction']:.1%}")
     if args.figure:
         from xmorph.correct.figures import ablation_figure
 

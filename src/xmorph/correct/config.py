@@ -53,6 +53,9 @@ class LossConfig:
     clearance: float = 0.0
     # not in Table 9: |h| of the lowest foot per frame — some foot is always down (no hovering)
     support: float = 0.0
+    # not in Table 9: on still frames, the centre of mass lies inside the support polygon of the feet down, and
+    # those feet touch the floor (m²; contact.balance_*) — a standing robot that lifts a paw shifts its weight
+    balance: float = 0.0
     joint_limits: float = 0.01
     # "input": the joint-acceleration term is mean(Δ²q²) of the output over that of the input (dimensionless,
     # 1 for an unchanged clip, the same at any fps); "frame": Table 9 literally, (rad/frame²)² — at 30 fps
@@ -65,10 +68,10 @@ CONTACT_REFERENCES = ("floor", "lowest_foot")
 
 
 # The authors' configs/models/corrector.yaml (commit 051dd214): no joint vel/acc terms (nor xmorph's scuffing /
-# support), other weights.
+# support / balance), other weights.
 AUTHORS_LOSS = dict(preserve_joints=10.0, preserve_root_vel_xy=0.1, preserve_root_vel_z=0.75, preserve_yaw_rate=0.5,
                     smooth_residual=0.5, smooth_joint_vel=0.0, smooth_joint_acc=0.0, skating=2.5, grounding=25.0,
-                    joint_limits=0.01, scuffing=0.0, support=0.0, clearance=0.0)
+                    joint_limits=0.01, scuffing=0.0, support=0.0, clearance=0.0, balance=0.0)
 
 
 @dataclass
@@ -97,6 +100,13 @@ class ContactConfig:
     # ("lowest_foot"): a raw clip whose base sits too low or too high still has stance feet — the ones level
     # with its lowest — and those are the feet skating stops and grounding puts on the floor
     contact_reference: str = "floor"
+    # the ``balance`` term: frames whose *input* root moves slower than balance_speed (m/s) and turns slower than
+    # balance_yaw_rate (rad/s) count as still; a foot within balance_down (m) of the floor is down; the centre of
+    # mass keeps balance_margin (m) inside their polygon
+    balance_speed: float = 0.1
+    balance_yaw_rate: float = 0.3
+    balance_down: float = 0.03
+    balance_margin: float = 0.02
 
 
 @dataclass

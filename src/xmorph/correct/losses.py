@@ -15,12 +15,12 @@ from tensordict import TensorDict
 from torch import nn
 
 from xmorph.correct.config import ContactConfig, LossConfig
-from xmorph.motion.contact_terms import clearance, grounding, scuffing, skating, support
+from xmorph.motion.contact_terms import balance, clearance, grounding, scuffing, skating, support
 from xmorph.motion.rotations import quat_to_euler_zyx, wrap_angle
 
 LOSS_TERMS = ("preserve_joints", "preserve_root_vel_xy", "preserve_root_vel_z", "preserve_yaw_rate",
               "smooth_residual", "smooth_joint_vel", "smooth_joint_acc", "skating", "scuffing", "clearance",
-              "grounding", "support", "joint_limits")
+              "grounding", "support", "balance", "joint_limits")
 
 
 # ---------------------------------------------------------------------------------------------- helpers
@@ -147,23 +147,34 @@ class CorrectorLoss(nn.Module):
     def __init__(self, spec, weights: LossConfig | None = None, fps: float = 30.0, contact: ContactConfig | None = None,
                  feet: list[str] | None = None):
         super().__init__()
-        from xmorph.kinematics import ForwardKinematics
+        from xmorph.kinematics.com import CenterOfMass, support_order
         from xmorph.metrics.common import contact_offsets
 
         self.weights = weights or LossConfig()
         self.fps = float(fps)
         self.feet = list(feet or spec.feet)
-        self.fk = ForwardKinematics(spec, frames=self.feet, dtype=torch.float32)
+        self.com = CenterOfMass(spec, extra_frames=self.feet, dtype=torch.float32)   # one FK pass: CoM and feet
+        self.register_buffer("support_cycle", torch.as_tensor(support_order(spec, self.feet)))
         self.register_buffer("foot_offset", torch.as_tensor(contact_offsets(spec, self.feet), dtype=torch.float32))
         limits = torch.as_tensor(spec.joint_limits, dtype=torch.float32)
         self.register_buffer("lower", limits[:, 0])
         self.register_buffer("upper", limits[:, 1])
         self.contact = contact or ContactConfig()
 
-    def foot_heights(self, joint_pos, root_pos, root_quat) -> tuple[torch.Tensor, torch.Tensor]:
-        """World foot points [B, T, K, 3] and contact-surface heights [B, T, K] (m above the ground)."""
-        pos = self.fk(joint_pos, root_pos, root_quat).pos
-        return pos, pos[..., 2] - self.foot_offset - self.contact.ground_height
+    def foot_heights(self, joint_pos, root_pos, root_quat) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """World foot points [B, T, K, 3], their contact-surface heights [B, T, K] (m above the ground) and the
+        centre of mass [B, T, 3] (m, world)."""
+        com, pos = self.com(joint_pos, root_pos, root_quat)
+        return pos, pos[..., 2] - self.foot_offset - self.contact.ground_height, com
+
+    def still_frames(self, root_pos, root_quat, mask) -> torch.Tensor:
+        """[B, T] 1 on the real frames where the *input* root moves and turns slower than the balance thresholds."""
+        c = self.contact
+        if root_pos.shape[1] < 2:
+            return torch.zeros_like(mask)
+        v, yaw_rate = root_local_velocity(root_pos, heading(root_quat), self.fps)       # [B, T − 1]: steps
+        still = (v[..., :2].norm(dim=-1) < c.balance_speed) & (yaw_rate.abs() < c.balance_yaw_rate)
+        return mask * torch.cat([still, still[:, -1:]], 1).to(mask.dtype)             # frame t: step t → t + 1
 
     def forward(self, td: TensorDict) -> TensorDict:
         mask = td["mask"].to(torch.float32)
@@ -172,7 +183,7 @@ class CorrectorLoss(nn.Module):
         gate = td["source_gate"].detach() if "source_gate" in td.keys() else None
         if gate is not None:
             weight = weight * gate.unsqueeze(-1)
-        feet, height = self.foot_heights(q, pos, quat)
+        feet, height, com = self.foot_heights(q, pos, quat)
         ground_w = weight
         if self.contact.own_contact:
             with torch.no_grad():
@@ -193,6 +204,9 @@ class CorrectorLoss(nn.Module):
                                    pair_mask(mask)),
             "grounding": grounding(height, ground_w * mask.unsqueeze(-1)),
             "support": support(height, mask if gate is None else mask * gate, self.contact.support_feet),
+            "balance": balance(com[..., :2], feet[..., self.support_cycle, :2], height[..., self.support_cycle],
+                               self.still_frames(td["root_pos"], td["root_quat"], mask), self.contact.balance_margin,
+                               self.contact.balance_down),
             "joint_limits": joint_limit_violation(q, self.lower, self.upper, mask),
         }
         out = TensorDict({f"loss_{k}": getattr(self.weights, k) * v for k, v in raw.items()}, batch_size=[])

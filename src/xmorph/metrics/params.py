@@ -52,11 +52,15 @@ class ReferenceMetricParams(FootParams):
               "parser-default ground_margin")
     contact_speed: float = param(
         0.10, "a low foot is in contact when its horizontal speed is at most this (m/s): planted, not swinging")
+    still_speed: float = param(
+        0.10, "a frame is still (for the balance figure) when its root moves slower than this (m/s) ...")
+    still_yaw_rate: float = param(0.30, "... and turns slower than this (rad/s)")
 
     def __post_init__(self):
         super().__post_init__()
-        if self.contact_height < 0 or self.contact_speed < 0:
-            raise MetricsError(f"contact_height={self.contact_height} m and contact_speed={self.contact_speed} m/s "
+        if min(self.contact_height, self.contact_speed, self.still_speed, self.still_yaw_rate) < 0:
+            raise MetricsError(f"contact_height={self.contact_height} m, contact_speed={self.contact_speed} m/s, "
+                               f"still_speed={self.still_speed} m/s and still_yaw_rate={self.still_yaw_rate} rad/s "
                                "must be ≥ 0")
 
 

@@ -12,7 +12,10 @@ speed (m/s), N = {(t,k): h ≤ near_ground_height} and C = {(t,k): h ≤ contact
 
 Also (extra): ``airborne_fraction``, the share of frames in which no foot is within ``near_ground_height`` of the
 ground — a walking reference that hovers (every foot up while the base glides) scores a low ``foot_slip``, since
-no foot is near the ground, yet no robot standing on a floor can execute it.
+no foot is near the ground, yet no robot standing on a floor can execute it. ``unbalanced_fraction``: the share
+of still frames (root slower than ``still_speed`` and ``still_yaw_rate``) whose centre of mass is not strictly
+inside the support polygon of the feet near the ground (fewer than three such feet count as unbalanced) — a
+standing reference that lifts a paw without shifting its weight, which no robot can hold.
 
 Several clips are pooled sample by sample (frame-weighted): :func:`reference_metrics_batch`.
 """
@@ -23,8 +26,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import torch
 
-from xmorph.metrics.common import foot_track, mean, percentile, second_derivative, time_derivative
+from xmorph.metrics.common import foot_track, mean, percentile, second_derivative, time_derivative, yaw_rate
 from xmorph.metrics.params import MetricsError, ReferenceMetricParams
 from xmorph.motion.clip import MotionClip
 
@@ -44,6 +48,7 @@ class ReferenceSamples:
     contact_height: np.ndarray      # [|C|] m: signed height of every in-contact foot-frame
     joint_acc: np.ndarray           # [(T − 2)·n] rad/s²: |q̈| of every joint at every interior frame
     airborne: np.ndarray            # [T] bool: no foot near the ground in that frame
+    still_margin: np.ndarray        # [S] m: CoM support margin of every still frame, NaN with < 2 feet near the ground
     frames: int
     foot_frames: int                # T · K
 
@@ -54,7 +59,7 @@ class ReferenceSamples:
             raise MetricsError("no clips to aggregate")
         cat = lambda key: np.concatenate([getattr(p, key) for p in parts])
         return ReferenceSamples(cat("root_speed"), cat("near_ground_speed"), cat("penetration"), cat("contact_height"),
-                                cat("joint_acc"), cat("airborne"), sum(p.frames for p in parts),
+                                cat("joint_acc"), cat("airborne"), cat("still_margin"), sum(p.frames for p in parts),
                                 sum(p.foot_frames for p in parts))
 
 
@@ -73,9 +78,24 @@ def reference_samples(clip: MotionClip, spec, params: ReferenceMetricParams | No
     contact_height = feet.height[in_contact]
     joint_acc = second_derivative(clip.joint_pos.double(), clip.dt).abs().reshape(-1)
     airborne = ~feet.near_ground.any(dim=1)                                          # [T]
+    still = (root_speed < params.still_speed) & (yaw_rate(clip).abs() < params.still_yaw_rate)
     as_np = lambda t: t.detach().cpu().numpy().astype(np.float64)
     return ReferenceSamples(as_np(root_speed), as_np(near_ground_speed), as_np(penetration), as_np(contact_height),
-                            as_np(joint_acc), airborne.cpu().numpy(), clip.num_frames, int(feet.height.numel()))
+                            as_np(joint_acc), airborne.cpu().numpy(), as_np(_still_margin(clip, spec, feet, still)),
+                            clip.num_frames, int(feet.height.numel()))
+
+
+def _still_margin(clip: MotionClip, spec, feet, still: torch.Tensor) -> torch.Tensor:
+    """[S] support margin (m) of the centre of mass on the ``still`` frames (:func:`support_margin`)."""
+    from xmorph.kinematics.com import support_order
+    from xmorph.motion.contact_terms import support_margin
+    from xmorph.motion.fk import clip_com
+
+    if not still.any():
+        return torch.zeros(0, dtype=torch.float64)
+    com, foot_pos = clip_com(clip, spec)
+    order = support_order(spec, spec.feet)
+    return support_margin(com[still, :2], foot_pos[still][:, order, :2], feet.near_ground[still][:, order])
 
 
 def summarise_reference(samples: ReferenceSamples) -> dict[str, float]:
@@ -92,6 +112,8 @@ def summarise_reference(samples: ReferenceSamples) -> dict[str, float]:
         "near_ground_fraction": samples.near_ground_speed.size / samples.foot_frames,
         "contact_fraction": samples.contact_height.size / samples.foot_frames,
         "airborne_fraction": float(samples.airborne.mean()) if samples.airborne.size else math.nan,
+        "still_fraction": samples.still_margin.size / samples.frames if samples.frames else math.nan,
+        "unbalanced_fraction": float((~(samples.still_margin > 0)).mean()) if samples.still_margin.size else math.nan,
     }
 
 

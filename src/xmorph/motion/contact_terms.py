@@ -5,7 +5,8 @@ height above the ground (m, < 0 = inside it), ``foot_pos`` [..., T, K, 3] world 
 [..., T, K] contact weights (no gradient expected). ``skating`` and ``grounding`` are the paper's (Tables 6
 and 9). ``scuffing`` and ``support`` go beyond it: Table 1's foot slip counts *every* foot near the ground,
 so a foot that moves there must stop or lift (``scuffing``, or ``clearance`` with a set step height), and
-lifting must not turn into hovering (``support``).
+lifting must not turn into hovering (``support``), and a still robot must stand balanced over the feet it
+stands on (``balance``, which also needs the centre of mass).
 """
 
 from __future__ import annotations
@@ -92,3 +93,47 @@ def support(height: torch.Tensor, frame_weight: torch.Tensor | None = None, feet
     """
     lowest = height.topk(min(feet, height.shape[-1]), dim=-1, largest=False).values      # [..., T, feet]
     return _weighted_mean(lowest.abs().mean(dim=-1), frame_weight)
+
+
+def support_margin(point_xy: torch.Tensor, feet_xy: torch.Tensor, down: torch.Tensor) -> torch.Tensor:
+    """Signed distance [...] (m) of ``point_xy`` [..., 2] to the support polygon of the feet ``down`` [..., K]
+    (bool) at ``feet_xy`` [..., K, 2], the feet listed counter-clockwise around the body
+    (:func:`xmorph.kinematics.com.support_order`); positive inside.
+
+    The polygon's edges join each foot down to the next one down in that order, and the distance is the least
+    one to their lines: exact inside the polygon, a lower bound of the distance outside it. With two feet
+    down it is −(distance to their line); with fewer, NaN.
+    """
+    k = feet_xy.shape[-2]
+    idx = torch.arange(k, device=feet_xy.device)
+    nxt = torch.full(down.shape, -1, dtype=torch.long, device=feet_xy.device)
+    for offset in range(k - 1, 0, -1):      # the nearest following foot down is written last
+        j = (idx + offset) % k
+        nxt = torch.where(down[..., j], j.expand_as(nxt), nxt)
+    edge_start = down & (nxt >= 0)
+    end = feet_xy.gather(-2, nxt.clamp(min=0).unsqueeze(-1).expand(*nxt.shape, 2))
+    edge = end - feet_xy
+    inward = torch.stack([-edge[..., 1], edge[..., 0]], -1) / edge.norm(dim=-1, keepdim=True).clamp(min=1e-6)
+    dist = ((point_xy.unsqueeze(-2) - feet_xy) * inward).sum(-1)
+    dist = torch.where(edge_start, dist, torch.full_like(dist, float("inf"))).min(-1).values
+    return torch.where(down.sum(-1) >= 2, dist, torch.full_like(dist, float("nan")))
+
+
+def balance(com_xy: torch.Tensor, feet_xy: torch.Tensor, height: torch.Tensor, frame_weight: torch.Tensor,
+            margin: float, down_height: float) -> torch.Tensor:
+    """Static balance (m²) of a standing motion: on the frames weighted by ``frame_weight`` [..., T] (the still
+    ones), the feet within ``down_height`` (m) of the ground rest on it and the centre of mass ``com_xy``
+    [..., T, 2] lies at least ``margin`` (m) inside their support polygon (:func:`support_margin`; feet in
+    counter-clockwise order).
+
+    Mean over weighted frames of max(margin − d, 0)² plus the mean h² of their feet down. Frames with fewer
+    than two feet down add only the second part (``support`` is the term that puts feet down). 0 iff every
+    weighted frame stands statically balanced on feet that touch the ground.
+    """
+    down = height.detach() <= down_height
+    d = support_margin(com_xy, feet_xy, down)
+    d = torch.where(down.sum(-1) >= 2, d, torch.full_like(d, margin))   # no polygon: no CoM part (and no NaN grad)
+    short = (margin - d).clamp(min=0.0).square()
+    w = frame_weight.to(height.dtype)
+    grounded = (height.square() * down).sum(-1) / down.sum(-1).clamp(min=1)
+    return _weighted_mean(short + grounded, w)

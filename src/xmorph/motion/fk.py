@@ -24,3 +24,21 @@ def clip_points(clip: MotionClip, spec, names: list[str] | None = None, dtype: t
         if spec.fixed_base:
             return fk(clip.joint_pos.to(dtype)).pos
         return fk(clip.joint_pos.to(dtype), clip.root_pos.to(dtype), clip.root_quat.to(dtype)).pos
+
+
+@lru_cache(maxsize=8)
+def _com(spec, feet: tuple[str, ...]):
+    from xmorph.kinematics.com import CenterOfMass
+
+    return CenterOfMass(spec, extra_frames=list(feet), dtype=torch.float64)
+
+
+def clip_com(clip: MotionClip, spec, feet: list[str] | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+    """Centre of mass [T, 3] (m, world) along ``clip`` and the world positions [T, K, 3] of ``feet`` (default
+    ``spec.feet``), from one FK pass."""
+    clip.check_robot(spec)
+    model = _com(spec, tuple(spec.feet if feet is None else feet))
+    with torch.no_grad():
+        if spec.fixed_base:
+            return model(clip.joint_pos.double())
+        return model(clip.joint_pos.double(), clip.root_pos.double(), clip.root_quat.double())

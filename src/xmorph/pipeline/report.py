@@ -37,7 +37,8 @@ CURVES = {
 TABLE1 = [("root_speed_p95", "Root speed p95 (m/s)"), ("foot_slip", "Foot slip (cm/s)"),
           ("penetration_p95", "Penetration p95 (cm)"), ("contact_height_err", "Contact height err. (cm)"),
           ("floating_err", "Floating err. (cm)"), ("joint_acc_p95", "Joint acc. p95 (rad/s²)"),
-          ("airborne_fraction", "Frames with every foot up (share; extra: a walk that hovers)")]
+          ("airborne_fraction", "Frames with every foot up (share; extra: a walk that hovers)"),
+          ("unbalanced_fraction", "Still frames off balance (share; extra: CoM outside the feet down)")]
 
 STREAM_ERRORS = [("joint_mae_deg", "Joint MAE (deg)"), ("root_vel_rmse", "Root vel. RMSE (m/s)"),
                  ("yaw_rate_rmse", "Yaw-rate RMSE (rad/s)"), ("root_height_rmse_cm", "Root height RMSE (cm)")]
