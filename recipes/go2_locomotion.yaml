@@ -1,5 +1,6 @@
 # Go2 locomotion recipe. `track:` = the tracking env and privileged PPO teacher (paper §3.4, App. D).
-# Weights: Table 13 (Go2 column) plus near_ground_slip; noise: Table 10; randomisation: Table 12. Servos kp 40 / kd 1.
+# Weights: Table 13 (Go2 column) plus near_ground_slip, joint kernel σ 0.2; noise: Table 10; randomisation: Table 12.
+# Servos kp 40 / kd 1.
 # go2_locomotion_apex.yaml holds the authors' gains and Table 13 alone. See docs/tracking.md.
 name: go2_locomotion
 description: G1 human motion → Go2 locomotion, the whole X-Morph pipeline
@@ -52,7 +53,8 @@ track:
       foot_contact: null
       motion_id: null
   rewards:                       # Table 13, Go2
-    joint_pos_imitation: {weight: 1.0, sigma: 0.3}
+    joint_pos_imitation: {weight: 1.0, sigma: 0.2}   # Table 13: 0.3; 0.2 lifted the ablation's joint gain from
+                                 # +15.3 % to +18.7 % (3 seeds, docs/tracking.md)
     projected_gravity_imitation: {weight: 0.5, sigma: 0.3}
     foot_pos_imitation: {weight: 1.0, sigma: 0.1}
     world_foot_pos_imitation: {weight: 0.75, sigma: 0.3}

@@ -10,4 +10,5 @@ track:
     kp: 20.0
     kd: 0.5
   rewards:
+    joint_pos_imitation: {weight: 1.0, sigma: 0.3}
     near_ground_slip: 0.0
