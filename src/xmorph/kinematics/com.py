@@ -26,8 +26,8 @@ class CenterOfMass(nn.Module):
     def __init__(self, spec, extra_frames: list[str] | None = None, dtype: torch.dtype = torch.float32):
         super().__init__()
         model = spec.robot_model
-        root = model.body(spec.root_body).id
-        below = [b for b in range(1, model.nbody) if _is_below(model, b, root) and model.body_mass[b] > 0]
+        root = model.body(spec.root_body).id   # a top-level body (the spec loader checks): its subtree's bodies
+        below = [b for b in range(1, model.nbody) if model.body_rootid[b] == root and model.body_mass[b] > 0]
         self.extra = list(extra_frames or [])
         self.fk = ForwardKinematics(spec, frames=self.extra + [model.body(b).name for b in below], dtype=dtype)
         mass = torch.as_tensor(model.body_mass[below], dtype=dtype)
@@ -41,15 +41,6 @@ class CenterOfMass(nn.Module):
         body_pos, body_rot = out.pos[..., k:, :], out.rot[..., k:, :, :]
         com_b = body_pos + (body_rot @ self.ipos.unsqueeze(-1)).squeeze(-1)            # [..., M, 3]
         return (com_b * self.weight.unsqueeze(-1)).sum(-2), out.pos[..., :k, :]
-
-
-def _is_below(model, body: int, root: int) -> bool:
-    """Whether ``body`` is ``root`` or one of its descendants in ``model``'s kinematic tree."""
-    while body > 0:
-        if body == root:
-            return True
-        body = int(model.body_parentid[body])
-    return False
 
 
 def support_order(spec, feet: list[str]) -> list[int]:
