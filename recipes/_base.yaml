@@ -19,11 +19,11 @@ ablation:                        # `xmorph run R --stages ablation` only: the pa
   seeds: [1, 2, 3]               # a pair of teachers (raw / corrected references) per PPO seed: one pair moves ±20 %
   iterations: 0                  # PPO iterations per teacher (0: track.ppo.iterations); no wall-time limit
 profiles:
-  smoke:                         # every stage tiny (a minute on a 2-core CPU): proves the stages connect (tests, docs)
+  smoke:                         # every stage tiny (1–2 minutes on a 2-core CPU): proves the stages connect (tests, docs)
     library: {source_minutes: 1.0, target_minutes: 1.0}
     retarget:
       model: {ff_dim: 64, dis_hidden: 32, dis_layers: 2}
-      train: {batch_size: 16, window: 32, stride: 16, steps: 60, val_every: 30, ckpt_every: 30, log_every: 10,
+      train: {batch_size: 16, window: 32, stride: 16, steps: 30, val_every: 15, ckpt_every: 15, log_every: 5,
               threads: 1}
     correct:
       model: {hidden: 48, num_blocks: 3}
