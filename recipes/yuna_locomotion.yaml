@@ -1,6 +1,5 @@
 # Yuna hexapod locomotion recipe. `track:` = tracking env + privileged PPO teacher (paper §3.4, App. D).
-# Weights: Table 13 (Yuna column) plus the Go2 column's world base position term; noise: Table 10;
-# randomisation: Table 11. See docs/tracking.md.
+# Weights: Table 13 (Yuna column); noise: Table 10; randomisation: Table 11. See docs/tracking.md.
 name: yuna_locomotion
 task: yuna_locomotion
 extends: _base.yaml               # library / retarget / correct / causal settings and profiles shared by all recipes
@@ -36,12 +35,10 @@ track:
       ref_base_orientation: {offsets: [0, 1]}
     privileged:
       ref_window_joints: {term: ref_joint_pos, offsets: [-4, -2, 2, 4, 8]}
-      ref_window_vel: {term: ref_base_lin_vel, offsets: [-2, 2, 4, 8]}   # as the Go2 teacher's: with these two
       ref_window_points: {term: ref_points, offsets: [0, 1, 4]}
       body_pos: null
       points_error: null
       base_height_error: null
-      root_pos_error: null       # how far behind its reference it is (root_drift falls 8 / 6 -> 3 / 3 of 20)
       root_lin_vel: null
       joint_torque: {scale: 0.02}
       foot_contact: null
@@ -50,8 +47,6 @@ track:
     joint_pos_imitation: {weight: 1.0, sigma: 0.3}
     projected_gravity_imitation: {weight: 0.5, sigma: 0.3}
     ee_pos_imitation: {weight: 2.0, sigma: 0.1}
-    world_base_pos_imitation: {weight: 0.5, sigma: 0.3}   # not in Table 13's Yuna column: its Go2 weight; with the
-                                 # drift observations above the Yuna teachers keep up on the walks (docs/tracking.md)
     lin_vel_xy: {weight: 1.5, sigma: 0.5}
     yaw_rate: {weight: 1.0, sigma: 0.5}
     base_height_error: -10.0
