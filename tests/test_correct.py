@@ -334,6 +334,13 @@ def test_commands_train_correct_eval(go2, tmp_path, capsys):
                str(tmp_path / "fixed"), "--json") == 0
     result = json.loads(capsys.readouterr().out)
     assert result["clips"] == 2 and set(result["metrics"]) == set(cmd.TABLE1_NAMES)
+    per_clip = result["per_clip"]
+    assert sorted(per_clip) == ["c0", "c1"]
+    assert sum(per_clip[n]["corrected"]["frames"] for n in per_clip) == result["corrected_all"]["frames"]
+    assert run("eval", "references", "--task", "go2_locomotion", "--raw", str(tmp_path / "raw"), "--corrected",
+               str(tmp_path / "fixed"), "--clips") == 0
+    table = capsys.readouterr().out
+    assert "per clip" in table and "c0" in table and "c1" in table
 
 
 def test_clip_outputs_of_one_name_are_refused_before_writing(go2, tmp_path):

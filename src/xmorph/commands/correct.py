@@ -110,25 +110,48 @@ def cmd_correct(args) -> int:
 
 
 def compare_references(raw_dir, corrected_dir, spec, params=None) -> dict:
-    """Table-1 metrics of the clips in ``raw_dir`` and of their namesakes in ``corrected_dir``, pooled."""
-    try:
-        from xmorph.metrics import reference_metrics_batch
-    except ImportError as exc:  # pragma: no cover - the metrics helper ships with the package
-        raise XMorphError(f"xmorph.metrics.reference_metrics_batch is unavailable ({exc})") from None
+    """Table-1 metrics of the clips in ``raw_dir`` and of their namesakes in ``corrected_dir``: pooled frame by
+    frame (``metrics``, ``raw_all``, ``corrected_all``) and per clip (``per_clip``: name → raw / corrected)."""
     from xmorph.correct.train import load_clip_dir
+    from xmorph.metrics.reference import ReferenceSamples, reference_samples, summarise_reference
 
     raw = {c.name: c for c in load_clip_dir(raw_dir, robot=spec.name)}
     fixed = {c.name: c for c in load_clip_dir(corrected_dir, robot=spec.name)}
     names = sorted(set(raw) & set(fixed))
     if not names:
         raise XMorphError(f"no clip names in common between {raw_dir} and {corrected_dir}")
-    a = reference_metrics_batch([raw[n] for n in names], spec, params)
-    b = reference_metrics_batch([fixed[n] for n in names], spec, params)
+    samples = {side: {n: reference_samples(clips[n], spec, params) for n in names}
+               for side, clips in (("raw", raw), ("corrected", fixed))}
+    a, b = (summarise_reference(ReferenceSamples.pool(list(samples[side].values()))) for side in ("raw", "corrected"))
     rows = {}
     for key in TABLE1_NAMES:
         change = 100.0 * (a[key] - b[key]) / abs(a[key]) if a[key] and math.isfinite(a[key]) else math.nan
         rows[key] = {"raw": a[key], "corrected": b[key], "reduction_pct": change}
-    return {"clips": len(names), "metrics": rows, "raw_all": a, "corrected_all": b}
+    per_clip = {n: {side: summarise_reference(samples[side][n]) for side in samples} for n in names}
+    return {"clips": len(names), "metrics": rows, "raw_all": a, "corrected_all": b, "per_clip": per_clip}
+
+
+# Per-clip columns of `xmorph eval references --clips`: (key, header, scale of the value printed).
+CLIP_COLUMNS = [("foot_slip", "slip (cm/s)", 1.0), ("near_ground_fraction", "feet near floor (%)", 100.0),
+                ("airborne_fraction", "every foot up (%)", 100.0), ("penetration_p95", "penetration p95 (cm)", 1.0),
+                ("contact_height_err", "contact height (cm)", 1.0), ("unbalanced_fraction", "still off balance (%)", 100.0)]
+
+
+def clip_table(per_clip: dict) -> Table:
+    """One row per clip, raw → corrected for each of :data:`CLIP_COLUMNS`; the worst corrected slip first."""
+    table = Table(title="per clip, raw → corrected (worst corrected foot slip first)")
+    table.add_column("clip")
+    table.add_column("frames", justify="right")
+    for _, header, _ in CLIP_COLUMNS:
+        table.add_column(header, justify="right")
+    fmt = lambda v, scale: "–" if not math.isfinite(v) else f"{scale * v:.1f}"
+    order = sorted(per_clip, key=lambda n: -per_clip[n]["corrected"]["foot_slip"]
+                   if math.isfinite(per_clip[n]["corrected"]["foot_slip"]) else math.inf)
+    for name in order:
+        raw, fixed = per_clip[name]["raw"], per_clip[name]["corrected"]
+        table.add_row(name, str(fixed["frames"]),
+                      *[f"{fmt(raw[k], s)} → {fmt(fixed[k], s)}" for k, _, s in CLIP_COLUMNS])
+    return table
 
 
 def paper_bar(rows: dict) -> dict:
@@ -169,6 +192,8 @@ def cmd_eval_references(args) -> int:
 
         result["figure"] = str(ablation_figure(result, args.figure))
     emit(result, args.json, table)
+    if args.clips and not args.json:
+        console.print(clip_table(result["per_clip"]))
     return 0
 
 
@@ -207,5 +232,7 @@ def add_eval_references(eval_subparsers) -> None:
     p.add_argument("--raw", required=True, help="directory of raw clips")
     p.add_argument("--corrected", required=True, help="directory of corrected clips (same names)")
     p.add_argument("--figure", help="write a bar chart (PNG) of the relative changes")
+    p.add_argument("--clips", action="store_true", help="also print one row per clip, raw → corrected (the JSON "
+                   "always holds them, as per_clip)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_eval_references)
