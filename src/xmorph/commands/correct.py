@@ -133,6 +133,7 @@ def compare_references(raw_dir, corrected_dir, spec, params=None) -> dict:
 
 # Per-clip columns of `xmorph eval references --clips`: (key, header, scale of the value printed).
 CLIP_COLUMNS = [("foot_slip", "slip (cm/s)", 1.0), ("near_ground_fraction", "feet near floor (%)", 100.0),
+                ("contact_fraction", "planted (%)", 100.0),
                 ("airborne_fraction", "every foot up (%)", 100.0), ("penetration_p95", "penetration p95 (cm)", 1.0),
                 ("contact_height_err", "contact height (cm)", 1.0), ("unbalanced_fraction", "still off balance (%)", 100.0)]
 
