@@ -147,16 +147,21 @@ def run_correct_train(ctx: StageContext) -> dict:
 
 
 def run_correct(ctx: StageContext) -> dict:
-    """Correct every raw reference; also writes (source, corrected) pairs for the causal student."""
+    """Correct every raw reference (then re-step its legs when the recipe's ``restep.enabled``); also writes
+    (source, corrected) pairs for the causal student."""
     from xmorph.causal.data import Pair, save_pairs
+    from xmorph.correct.restep import restep_clip
     from xmorph.correct.train import correct_clip, load_corrector
     from xmorph.motion.clip import MotionClip
 
     raw_dir = ctx.inputs["retarget"]
     corrector = load_corrector(ctx.inputs["correct_train"], ctx.task.target)  # best.pt, else last.pt; loaded once
+    restep = ctx.config("restep")
     corrected, pairs = [], []
     for raw in _clips(raw_dir / "raw"):
         fixed = correct_clip(corrector, raw, ctx.task.target)
+        if restep.enabled:
+            fixed = restep_clip(fixed, ctx.task.target, restep)
         fixed.name = raw.name
         corrected.append(fixed)
         pairs.append(Pair(raw.name, MotionClip.load(raw_dir / "source" / f"{raw.name}.npz"), fixed))
@@ -256,7 +261,8 @@ STAGES: list[Stage] = [
     Stage("retarget_train", run_retarget_train, ("library",), ("retarget",), "train the offline retargeter"),
     Stage("retarget", run_retarget, ("library", "retarget_train"), (), "retarget the source clips"),
     Stage("correct_train", run_correct_train, ("library", "retarget"), ("correct",), "train the physics-aware corrector"),
-    Stage("correct", run_correct, ("retarget", "correct_train"), (), "correct the raw references"),
+    Stage("correct", run_correct, ("retarget", "correct_train"), ("restep",),
+          "correct the raw references (and re-step them: recipe section restep)"),
     Stage("causal_train", run_causal_train, ("library", "correct"), ("causal",), "train the causal (streaming) retargeter"),
     Stage("track_teacher", run_track_teacher, ("library", "correct"), ("track",), "train the privileged PPO tracker"),
     Stage("track_student", run_track_student, ("library", "correct", "track_teacher"), ("track",),

@@ -41,6 +41,7 @@ STAGES: dict[str, str] = {
     "track": "xmorph.track.config:TrackConfig.from_mapping",
     "retarget": "xmorph.retarget.config:RetargetConfig.from_mapping",
     "correct": "xmorph.correct.config:CorrectConfig.from_mapping",
+    "restep": "xmorph.correct.restep:RestepConfig.from_mapping",
     "causal": "xmorph.causal.config:CausalConfig.from_mapping",
     "downstream": "xmorph.downstream.config:DownstreamCfg.from_mapping",
     "ablation": "xmorph.track.ablation:AblationConfig.from_mapping",

@@ -1,0 +1,180 @@
+"""Re-stepping: plant the stance feet of a locomotion reference with a gait clock; the root motion is kept.
+
+The corrector network cleans contacts frame by frame, but a reference whose legs barely step (every foot
+near the floor gliding with the body at about the root's speed) has no stance phase to clean. Re-stepping
+keeps the reference's root trajectory (position and orientation, so its velocity and yaw-rate intent) and
+rebuilds the legs the way the motion synthesizer builds its gaits (:mod:`xmorph.motion.synth.plan`): a gait
+clock runs while the root moves, each stance foot stays at the foothold under the body at mid-stance, swing
+feet follow a cycloid, and whole-body IK (started from the reference's joints) gives the joint angles.
+
+A leg whose foot the reference holds above ``hold_height`` for ``hold_time`` or longer (a raised, waving or
+reaching limb, not a step) keeps the reference's joints there, blended in and out over ``blend`` s; so do
+joints that move no foot (arms).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from xmorph.errors import SpecError, XMorphError, closest
+from xmorph.motion.clip import MotionClip
+from xmorph.motion.synth.behaviours import default_gait
+from xmorph.motion.synth.core import single_thread
+from xmorph.motion.synth.gaits import get_gait
+from xmorph.motion.synth.ik import solve_ik
+from xmorph.motion.synth.kinematics import DTYPE
+from xmorph.motion.synth.morphology import analyse
+from xmorph.motion.synth.plan import Segment, _contact_schedule, _runs, _targets
+from xmorph.spec.config import apply_mapping
+
+
+@dataclass
+class RestepConfig:
+    """A recipe's ``restep:`` section (applied by the ``correct`` stage after the corrector network when
+    ``enabled``). Speeds in m/s, rates in rad/s, heights in m, times in s."""
+
+    enabled: bool = False
+    gait: str | None = None           # a gait of xmorph.motion.synth.gaits; None: the robot's default
+    move_speed: float = 0.08          # the gait clock runs while the root moves faster than this ...
+    move_yaw_rate: float = 0.2        # ... or turns faster than this
+    min_still: float = 0.5            # shorter pauses keep stepping
+    hold_height: float = 0.05         # a foot held above this for hold_time or longer keeps the reference's leg
+    hold_time: float = 0.6
+    swing_height: float | None = None  # None: the synthesizer's (0.15 × leg length)
+    blend: float = 0.2                # ramp between re-stepped and held legs
+    min_period: float = 0.5           # the gait cycle shortens (down to this × the natural one) for long strides
+
+    @classmethod
+    def from_mapping(cls, mapping, file: str = "<recipe>", key: str = "restep") -> "RestepConfig":
+        """The recipe's ``restep:`` section, checked (unknown keys and out-of-range values name the key)."""
+        cfg = apply_mapping(cls(), mapping, file, key)
+        for name in ("move_speed", "move_yaw_rate", "min_still", "hold_height", "hold_time", "blend"):
+            if getattr(cfg, name) < 0:
+                raise SpecError(file, f"{key}.{name}", f"must be ≥ 0, got {getattr(cfg, name)!r}")
+        if not 0 < cfg.min_period <= 1:
+            raise SpecError(file, f"{key}.min_period", f"must be in (0, 1], got {cfg.min_period!r}",
+                            "the shortest gait cycle as a fraction of the natural one, e.g. 0.5")
+        if cfg.gait is not None:
+            from xmorph.motion.synth.gaits import GAITS
+
+            if cfg.gait not in GAITS:
+                raise SpecError(file, f"{key}.gait", f"unknown gait {cfg.gait!r}", closest(cfg.gait, list(GAITS)))
+        return cfg
+
+
+def _yaw_and_rot(quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unwrapped heading [T] (rad) and rotation matrices [T, 3, 3] of quaternions [T, 4] (w, x, y, z)."""
+    w, x, y, z = quat.T
+    rot = np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], -2)
+    return np.unwrap(np.arctan2(rot[:, 1, 0], rot[:, 0, 0])), rot
+
+
+def _moving(frame: np.ndarray, fps: float, cfg: RestepConfig) -> tuple[np.ndarray, np.ndarray]:
+    """[T] bool: the root moves or turns (pauses shorter than ``min_still`` filled), and the local speed [T]."""
+    kernel = np.ones(max(1, int(round(0.2 * fps)))) / max(1, int(round(0.2 * fps)))
+    vel = np.gradient(frame, 1.0 / fps, axis=0)
+    vel = np.stack([np.convolve(vel[:, k], kernel, mode="same") for k in range(3)], -1)
+    c, s = np.cos(frame[:, 2]), np.sin(frame[:, 2])
+    local = np.stack([c * vel[:, 0] + s * vel[:, 1], -s * vel[:, 0] + c * vel[:, 1]], -1)
+    moving = (np.linalg.norm(local, axis=-1) > cfg.move_speed) | (np.abs(vel[:, 2]) > cfg.move_yaw_rate)
+    for a, b in _runs(~moving):
+        if 0 < a and b < len(moving) and (b - a) / fps < cfg.min_still:
+            moving[a:b] = True
+    return moving, local
+
+
+def _segments(moving: np.ndarray, local: np.ndarray, fps: float, morph, gait: str, cfg: RestepConfig):
+    """Runs of ``moving`` as synthesizer segments; a moving one gets a cycle short enough for its stride."""
+    g = get_gait(gait, morph)
+    nominal = g.period * morph.reach["period"]
+    duty = g.duty(morph.rows)
+    stride = 2 * morph.reach["foot_x"]
+    segments, starts = [], []
+    for a, b in _runs(moving) + _runs(~moving):
+        starts.append(a)
+        if moving[a]:
+            speed = float(np.percentile(np.linalg.norm(local[a:b], axis=-1), 90))
+            period = nominal if speed * duty * nominal <= stride else stride / (speed * duty)
+            segments.append(Segment((b - a) / fps, gait, period=max(period, cfg.min_period * nominal)))
+        else:
+            segments.append(Segment((b - a) / fps, None))
+    order = np.argsort(starts)
+    return [segments[i] for i in order], np.array(starts)[order] / fps
+
+
+def _held(heights: np.ndarray, morph, fps: float, cfg: RestepConfig) -> dict[int, np.ndarray]:
+    """Contact index → [T] weight in [0, 1] of the reference's leg: 1 while the reference holds its foot up."""
+    out = {}
+    width = max(1, int(round(cfg.blend * fps)))
+    for ci, c in enumerate(morph.contacts):
+        up = np.zeros(len(heights), dtype=bool)
+        for a, b in _runs((heights[:, c.feet] > cfg.hold_height).any(-1)):
+            up[a:b] = (b - a) / fps >= cfg.hold_time
+        if not up.any():
+            continue
+        grown = np.convolve(up.astype(float), np.ones(2 * width + 1), mode="same") > 0     # dilate by blend
+        out[ci] = np.clip(np.convolve(grown.astype(float), np.ones(width) / width, mode="same"), 0.0, 1.0)
+    return out
+
+
+def restep_clip(clip: MotionClip, spec, cfg: RestepConfig | None = None) -> MotionClip:
+    """``clip`` with re-stepped legs (same root, frames and fps); ``meta['restep']`` holds what was done."""
+    cfg = cfg or RestepConfig()
+    clip.check_robot(spec)
+    morph = analyse(spec)
+    if spec.fixed_base or not morph.contacts:
+        raise XMorphError(f"restep: robot {spec.name!r} has no feet — set `restep: {{enabled: false}}` for this task")
+    gait = cfg.gait or default_gait(morph)
+    fps, T = float(clip.fps), clip.num_frames
+    q_ref = clip.joint_pos.to(DTYPE)
+    root_pos = clip.root_pos.to(DTYPE).numpy()
+    yaw, rot = _yaw_and_rot(clip.root_quat.to(DTYPE).numpy())
+    frame = np.concatenate([root_pos[:, :2], yaw[:, None]], -1)
+    with single_thread():
+        points = morph.kin.forward(q_ref, torch.tensor(root_pos), torch.tensor(rot)).numpy()
+    heights = points[..., 2] - morph.stance_height
+    swing = cfg.swing_height if cfg.swing_height is not None else morph.reach["swing_height"]
+    held = _held(heights, morph, fps, cfg)
+
+    moving, local = _moving(frame, fps, cfg)
+    segments, starts = _segments(moving, local, fps, morph, gait, cfg)
+    for seg in segments:
+        seg.swing_height = swing if seg.gait else None
+    t = np.arange(T) / fps
+    seg_of = np.clip(np.searchsorted(starts, t + 0.5 / fps, side="right") - 1, 0, len(segments) - 1)
+    stance, swing_info = _contact_schedule(segments, morph, t, seg_of, starts, None)
+    lifted = {ci: w > 0 for ci, w in held.items()}
+    for ci, window in lifted.items():
+        stance[:, ci] &= ~window
+    targets, weights = _targets(segments, morph, t, frame, np.zeros((T, 6)), stance, swing_info, lifted,
+                                starts, 1.0)
+    foot_points = {i for c in morph.contacts for i in c.index}
+    weights[:, [p for p in range(len(morph.points)) if p not in foot_points]] = 0.0
+    for ci, window in lifted.items():
+        weights[np.ix_(window, morph.contacts[ci].index)] = 0.0
+
+    with single_thread():
+        res = solve_ik(morph.kin, torch.tensor(root_pos), torch.tensor(rot), torch.tensor(targets),
+                       torch.tensor(weights), q_ref, torch.tensor(spec.joint_limits, dtype=DTYPE), q_init=q_ref)
+    q = res.q
+    for ci, w in held.items():
+        joints = morph.contacts[ci].joints
+        a = torch.tensor(w, dtype=DTYPE)[:, None]
+        q[:, joints] = (1 - a) * q[:, joints] + a * q_ref[:, joints]
+    if not torch.isfinite(q).all():
+        raise XMorphError(f"restep: non-finite joints for clip {clip.name!r} — report this as a bug")
+    miss = res.error * torch.tensor(weights > 0)
+    meta = dict(clip.meta)
+    meta["restep"] = {"gait": gait, "moving_fraction": round(float(moving.mean()), 4),
+                      "stance_fraction": round(float(stance.mean()), 4),
+                      "held_fraction": round(float(np.mean([w.mean() for w in held.values()])) if held else 0.0, 4),
+                      "ik_p95_error_m": round(float(torch.quantile(miss[miss > 0], 0.95)) if (miss > 0).any()
+                                              else 0.0, 5)}
+    return MotionClip.from_arrays(q.to(clip.joint_pos.dtype), clip.root_pos, clip.root_quat, robot=clip.robot,
+                                  joint_names=list(clip.joint_names), fps=clip.fps, name=clip.name, meta=meta)
