@@ -4,8 +4,9 @@ The corrector network cleans contacts frame by frame, but a reference whose legs
 near the floor gliding with the body at about the root's speed) has no stance phase to clean. Re-stepping
 keeps the reference's root trajectory (position and orientation, so its velocity and yaw-rate intent) and
 rebuilds the legs the way the motion synthesizer builds its gaits (:mod:`xmorph.motion.synth.plan`): a gait
-clock runs while the root moves, each stance foot stays at the foothold under the body at mid-stance, swing
-feet follow a cycloid, and whole-body IK (started from the reference's joints) gives the joint angles.
+clock runs while the root moves, each stance foot stays planted where the reference has it at mid-stance (on
+the floor), swing feet follow a cycloid between footholds, and whole-body IK (started from the reference's
+joints) gives the joint angles. Standing still, the feet stay where the reference has them mid-way.
 
 A leg whose foot the reference holds above ``hold_height`` for ``hold_time`` or longer (a raised, waving or
 reaching limb, not a step) keeps the reference's joints there, blended in and out over ``blend`` s; so do
@@ -27,7 +28,7 @@ from xmorph.motion.synth.gaits import get_gait
 from xmorph.motion.synth.ik import solve_ik
 from xmorph.motion.synth.kinematics import DTYPE
 from xmorph.motion.synth.morphology import analyse
-from xmorph.motion.synth.plan import Segment, _contact_schedule, _runs, _targets
+from xmorph.motion.synth.plan import Segment, _contact_schedule, _runs, _targets, smoothstep
 from xmorph.spec.config import apply_mapping
 
 
@@ -38,9 +39,10 @@ class RestepConfig:
 
     enabled: bool = False
     gait: str | None = None           # a gait of xmorph.motion.synth.gaits; None: the robot's default
-    move_speed: float = 0.08          # the gait clock runs while the root moves faster than this ...
-    move_yaw_rate: float = 0.2        # ... or turns faster than this
+    move_speed: float = 0.15          # the gait clock runs while the root moves faster than this ...
+    move_yaw_rate: float = 0.3        # ... or turns faster than this
     min_still: float = 0.5            # shorter pauses keep stepping
+    min_move: float = 0.4             # shorter moves (a weight shift) do not step
     hold_height: float = 0.05         # a foot held above this for hold_time or longer keeps the reference's leg
     hold_time: float = 0.6
     swing_height: float | None = None  # None: the synthesizer's (0.15 × leg length)
@@ -51,7 +53,7 @@ class RestepConfig:
     def from_mapping(cls, mapping, file: str = "<recipe>", key: str = "restep") -> "RestepConfig":
         """The recipe's ``restep:`` section, checked (unknown keys and out-of-range values name the key)."""
         cfg = apply_mapping(cls(), mapping, file, key)
-        for name in ("move_speed", "move_yaw_rate", "min_still", "hold_height", "hold_time", "blend"):
+        for name in ("move_speed", "move_yaw_rate", "min_still", "min_move", "hold_height", "hold_time", "blend"):
             if getattr(cfg, name) < 0:
                 raise SpecError(file, f"{key}.{name}", f"must be ≥ 0, got {getattr(cfg, name)!r}")
         if not 0 < cfg.min_period <= 1:
@@ -76,13 +78,17 @@ def _yaw_and_rot(quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _moving(frame: np.ndarray, fps: float, cfg: RestepConfig) -> tuple[np.ndarray, np.ndarray]:
-    """[T] bool: the root moves or turns (pauses shorter than ``min_still`` filled), and the local speed [T]."""
+    """[T] bool: the root moves or turns (moves shorter than ``min_move`` dropped, then pauses shorter than
+    ``min_still`` filled), and the local velocity [T, 2] (m/s, heading frame)."""
     kernel = np.ones(max(1, int(round(0.2 * fps)))) / max(1, int(round(0.2 * fps)))
     vel = np.gradient(frame, 1.0 / fps, axis=0)
     vel = np.stack([np.convolve(vel[:, k], kernel, mode="same") for k in range(3)], -1)
     c, s = np.cos(frame[:, 2]), np.sin(frame[:, 2])
     local = np.stack([c * vel[:, 0] + s * vel[:, 1], -s * vel[:, 0] + c * vel[:, 1]], -1)
     moving = (np.linalg.norm(local, axis=-1) > cfg.move_speed) | (np.abs(vel[:, 2]) > cfg.move_yaw_rate)
+    for a, b in _runs(moving):
+        if (b - a) / fps < cfg.min_move:
+            moving[a:b] = False
     for a, b in _runs(~moving):
         if 0 < a and b < len(moving) and (b - a) / fps < cfg.min_still:
             moving[a:b] = True
@@ -123,6 +129,22 @@ def _held(heights: np.ndarray, morph, fps: float, cfg: RestepConfig) -> dict[int
     return out
 
 
+def _follow_reference(targets: np.ndarray, stance: np.ndarray, index: list[int], reference: np.ndarray) -> None:
+    """Shift one contact's targets [T, P, 3] in xy so that each stance run is planted where the reference's
+    points [T, P, 3] are at its middle frame; swings blend from one foothold's shift to the next."""
+    T = len(stance)
+    shift = np.zeros((T, len(index), 2))
+    for a, b in _runs(stance):
+        mid = (a + b - 1) // 2
+        shift[a:b] = reference[mid, index, :2] - targets[mid, index, :2]
+    for a, b in _runs(~stance):
+        start = shift[a - 1] if a > 0 else (shift[b] if b < T else 0.0)
+        end = shift[b] if b < T else start
+        u = smoothstep((np.arange(a, b) - (a - 1)) / (b - a + 1))[:, None, None]
+        shift[a:b] = start + u * (end - start)
+    targets[:, index, :2] += shift
+
+
 def restep_clip(clip: MotionClip, spec, cfg: RestepConfig | None = None) -> MotionClip:
     """``clip`` with re-stepped legs (same root, frames and fps); ``meta['restep']`` holds what was done."""
     cfg = cfg or RestepConfig()
@@ -154,6 +176,8 @@ def restep_clip(clip: MotionClip, spec, cfg: RestepConfig | None = None) -> Moti
         stance[:, ci] &= ~window
     targets, weights = _targets(segments, morph, t, frame, np.zeros((T, 6)), stance, swing_info, lifted,
                                 starts, 1.0)
+    for ci, c in enumerate(morph.contacts):
+        _follow_reference(targets, stance[:, ci], c.index, points)
     foot_points = {i for c in morph.contacts for i in c.index}
     weights[:, [p for p in range(len(morph.points)) if p not in foot_points]] = 0.0
     for ci, window in lifted.items():

@@ -1,0 +1,64 @@
+"""Re-stepping (xmorph.correct.restep): a gliding walk gets planted feet under the same root; a held limb and a
+clean synthesized clip are left as they were; the recipe section is checked."""
+
+import pytest
+import torch
+
+from xmorph.correct.restep import RestepConfig, restep_clip
+from xmorph.errors import SpecError
+from xmorph.metrics.reference import reference_metrics
+from xmorph.motion.clip import MotionClip
+from xmorph.spec import load_robot
+
+
+@pytest.fixture(scope="module")
+def yuna():
+    return load_robot("yuna")
+
+
+def gliding_walk(spec, speed=0.3, still=0.5, seconds=3.0, fps=30.0):
+    """Legs frozen at the default pose while the root walks forward: every foot slides with the body."""
+    t = torch.arange(int((still + seconds) * fps), dtype=torch.float64) / fps
+    x = speed * (t - still).clamp(min=0.0)
+    q = torch.as_tensor(spec.default_pose, dtype=torch.float64).expand(len(t), -1)
+    pos = torch.stack([x, torch.zeros_like(x), torch.full_like(x, spec.nominal_base_height)], -1)
+    quat = torch.tensor([1.0, 0.0, 0.0, 0.0], dtype=torch.float64).expand(len(t), 4)
+    return MotionClip.from_arrays(q, pos, quat, robot=spec.name, joint_names=spec.joint_names, fps=fps, name="glide")
+
+
+def test_a_gliding_walk_gets_planted_feet_under_the_same_root(yuna):
+    clip = gliding_walk(yuna)
+    out = restep_clip(clip, yuna)
+    assert torch.equal(out.root_pos, clip.root_pos) and torch.equal(out.root_quat, clip.root_quat)
+    before, after = reference_metrics(clip, yuna), reference_metrics(out, yuna)
+    assert before["foot_slip"] > 20.0 and after["foot_slip"] < 0.2 * before["foot_slip"]
+    assert after["contact_fraction"] > before["contact_fraction"] + 0.3
+    assert after["airborne_fraction"] == 0.0
+    limits = torch.as_tensor(yuna.joint_limits, dtype=out.joint_pos.dtype)
+    assert ((out.joint_pos >= limits[:, 0] - 1e-9) & (out.joint_pos <= limits[:, 1] + 1e-9)).all()
+    info = out.meta["restep"]
+    assert info["gait"] == "tripod" and 0.75 < info["moving_fraction"] < 0.95 and info["held_fraction"] == 0.0
+    assert torch.allclose(out.joint_pos[:10], clip.joint_pos[:10], atol=1e-3)   # standing still: unchanged
+
+
+def test_a_held_limb_keeps_the_references_joints(yuna):
+    from xmorph.motion.synth import synthesize
+
+    clip = synthesize(yuna, "raise_limb", seconds=4.0).clip
+    out = restep_clip(clip, yuna)
+    assert out.meta["restep"]["held_fraction"] > 0.3
+    assert (out.joint_pos - clip.joint_pos).abs().max() < 0.05   # a clean standing clip is (nearly) a fixed point
+
+
+def test_another_gait_and_the_section_is_checked(yuna):
+    out = restep_clip(gliding_walk(yuna), yuna, RestepConfig(gait="wave"))
+    assert out.meta["restep"]["gait"] == "wave"
+    assert RestepConfig.from_mapping({"enabled": True, "gait": "ripple"}).gait == "ripple"
+    with pytest.raises(SpecError, match=r"restep\.gait.*tripod"):
+        RestepConfig.from_mapping({"gait": "tripd"}, "r.yaml")
+    with pytest.raises(SpecError, match=r"restep\.min_period"):
+        RestepConfig.from_mapping({"min_period": 0.0}, "r.yaml")
+    with pytest.raises(SpecError, match=r"restep\.hold_time"):
+        RestepConfig.from_mapping({"hold_time": -1.0}, "r.yaml")
+    with pytest.raises(SpecError, match=r"restep\.enable"):
+        RestepConfig.from_mapping({"enable": True}, "r.yaml")
