@@ -280,7 +280,7 @@ def test_train_two_steps_resume_and_correct_clip(go2, tmp_path):
     from xmorph.correct.synthetic import corrupt
     from xmorph.motion.synth import synthesize
 
-    clean = synthesize(go2, "trot", seconds=2.0, params={"speed": 0.4}, clip_name="g").clip
+    clean = synthesize(go2, "trot", seconds=4.0, params={"speed": 0.4}, clip_name="g").clip
     clips = [corrupt(clean, seed=s, name=f"c{s}") for s in range(2)]
     cfg = CorrectConfig.from_mapping({"model": {"hidden": 16, "num_blocks": 2}, "train": {"epochs": 1,
                                                                                         "batch_size": 1}})
@@ -317,7 +317,7 @@ def test_commands_train_correct_eval(go2, tmp_path, capsys):
     from xmorph.correct.synthetic import corrupt
     from xmorph.motion.synth import synthesize
 
-    clean = synthesize(go2, "trot", seconds=2.0, params={"speed": 0.4}, clip_name="g").clip
+    clean = synthesize(go2, "trot", seconds=4.0, params={"speed": 0.4}, clip_name="g").clip
     for s in range(2):
         corrupt(clean, seed=s, name=f"c{s}").save(tmp_path / "raw" / f"c{s}.npz")
     from xmorph.cli import main
@@ -341,6 +341,16 @@ def test_commands_train_correct_eval(go2, tmp_path, capsys):
                str(tmp_path / "fixed"), "--clips") == 0
     table = capsys.readouterr().out
     assert "per clip" in table and "c0" in table and "c1" in table
+    recipe = tmp_path / "r.yaml"
+    recipe.write_text("name: r\nextends: go2_locomotion\nrestep: {enabled: true, swing_height: 0.06}\n")
+    assert run("correct", "--checkpoint", str(tmp_path / "run"), "--in", str(tmp_path / "raw"), "--out",
+               str(tmp_path / "restepped"), "--recipe", str(recipe), "--json") == 0
+    rows = json.loads(capsys.readouterr().out)["clips"]
+    assert [r["restep"]["gait"] for r in rows] == ["trot", "trot"] and rows[0]["restep"]["moving_fraction"] > 0.4
+    recipe.write_text("name: r\nextends: go2_locomotion\nrestep: {swing_hieght: 0.06}\n")
+    assert run("correct", "--checkpoint", str(tmp_path / "run"), "--in", str(tmp_path / "raw"), "--out",
+               str(tmp_path / "bad"), "--recipe", str(recipe), "--restep") == 1
+    assert "restep.swing_hieght" in capsys.readouterr().err and not (tmp_path / "bad").exists()
 
 
 def test_clip_outputs_of_one_name_are_refused_before_writing(go2, tmp_path):

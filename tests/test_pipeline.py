@@ -84,6 +84,21 @@ def test_hash_sees_a_written_value_equal_to_the_default(tmp_path):
     assert hashes[0]["correct_train"] != hashes[1]["correct_train"]
 
 
+def test_restep_keys_the_correct_stage_not_the_corrector_training(tmp_path):
+    from xmorph.spec.recipe import load_recipe
+
+    hashes = []
+    for i, restep in enumerate([{}, {"enabled": True}]):
+        path = tmp_path / f"r{i}.yaml"
+        path.write_text(yaml.safe_dump({"name": "r", "task": "yuna_locomotion", "restep": restep}))
+        recipe, upstream = load_recipe(str(path), None), {}
+        for name in ("library", "retarget_train", "retarget", "correct_train", "correct"):
+            upstream[name] = runner.stage_hash(recipe, stages.get_stage(name), upstream)
+        hashes.append(upstream)
+    assert hashes[0]["correct_train"] == hashes[1]["correct_train"]
+    assert hashes[0]["correct"] != hashes[1]["correct"]
+
+
 def test_stages_selection_needs_upstream(fake_pipeline, tmp_path):
     with pytest.raises(XMorphError, match="needs"):
         runner.run_pipeline(str(fake_pipeline), out=tmp_path / "x", stages=["c"], log=lambda *_: None)

@@ -77,36 +77,58 @@ def cmd_train_correct(args) -> int:
 
 def cmd_correct(args) -> int:
     from xmorph.correct.feasibility import feasibility_report
+    from xmorph.correct.restep import restep_clip
     from xmorph.correct.train import correct_clip, load_clip_dir, load_corrector
     from xmorph.spec import load_robot
 
     model, meta = load_corrector(args.checkpoint)
     spec = load_robot(meta["robot"])
+    restep = _restep_config(args)
     clips = load_clip_dir(args.inp, robot=spec.name)
     out = Path(args.out)
     rows = []
     for clip, path in zip(clips, clip_paths(out, clips, [args.inp])):
         fixed = correct_clip((model, meta), clip, spec)
+        if restep.enabled:
+            fixed = restep_clip(fixed, spec, restep)
         fixed.save(path)
         row = {"clip": clip.name, "frames": clip.num_frames}
+        if restep.enabled:
+            row["restep"] = fixed.meta["restep"]
         if args.feasibility:
             row["feasibility"] = feasibility_report(fixed, spec)
         rows.append(row)
     if args.feasibility:
         (out / "feasibility.json").write_text(json.dumps(rows, indent=1, default=float))
     table = Table(title=f"corrected {len(rows)} clips → {out}")
-    for col in ("clip", "frames") + (("torque max/limit", "unexplained p95 (×mg)", "trackable") if args.feasibility
-                                     else ()):
+    cols = ("clip", "frames") + (("stepping (%)", "legs held (%)") if restep.enabled else ())
+    for col in cols + (("torque max/limit", "unexplained p95 (×mg)", "trackable") if args.feasibility else ()):
         table.add_column(col)
     for r in rows:
         extra = ()
+        if restep.enabled:
+            extra = (f"{100 * r['restep']['moving_fraction']:.1f}", f"{100 * r['restep']['held_fraction']:.1f}")
         if args.feasibility:
             f = r["feasibility"]
-            extra = (f"{f['torque_ratio_max']:.2f}", f"{f['unexplained_force_p95_weight']:.3f}",
+            extra += (f"{f['torque_ratio_max']:.2f}", f"{f['unexplained_force_p95_weight']:.3f}",
                      "yes" if f["trackable"] else "NO: " + "; ".join(f["reasons"]))
         table.add_row(r["clip"], str(r["frames"]), *extra)
     emit({"out": str(out), "clips": rows}, args.json, table)
     return 0
+
+
+def _restep_config(args):
+    """``--recipe R``: R's ``restep:`` section; ``--restep``: on (with R's settings or the defaults)."""
+    from dataclasses import replace
+
+    from xmorph.correct.restep import RestepConfig
+
+    cfg = RestepConfig()
+    if args.recipe:
+        from xmorph.spec.recipe import load_recipe
+
+        cfg = load_recipe(args.recipe).config("restep")
+    return replace(cfg, enabled=True) if args.restep else cfg
 
 
 def compare_references(raw_dir, corrected_dir, spec, params=None) -> dict:
@@ -223,6 +245,9 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, help="directory for the corrected clips")
     p.add_argument("--feasibility", action="store_true",
                    help="inverse-dynamics feasibility report per clip (torques vs limits, friction cones)")
+    p.add_argument("--restep", action="store_true",
+                   help="then re-step the legs with a gait clock under each clip's root (docs/corrector.md)")
+    p.add_argument("--recipe", help="recipe whose restep: section sets the re-stepping (on if it says enabled)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_correct)
 
