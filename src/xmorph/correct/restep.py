@@ -28,7 +28,7 @@ from xmorph.motion.synth.gaits import get_gait
 from xmorph.motion.synth.ik import solve_ik
 from xmorph.motion.synth.kinematics import DTYPE
 from xmorph.motion.synth.morphology import analyse
-from xmorph.motion.synth.plan import Segment, _contact_schedule, _runs, _targets, smoothstep
+from xmorph.motion.synth.plan import Segment, contact_schedule, point_targets, smoothstep, true_runs
 from xmorph.spec.config import apply_mapping
 
 
@@ -86,10 +86,10 @@ def _moving(frame: np.ndarray, fps: float, cfg: RestepConfig) -> tuple[np.ndarra
     c, s = np.cos(frame[:, 2]), np.sin(frame[:, 2])
     local = np.stack([c * vel[:, 0] + s * vel[:, 1], -s * vel[:, 0] + c * vel[:, 1]], -1)
     moving = (np.linalg.norm(local, axis=-1) > cfg.move_speed) | (np.abs(vel[:, 2]) > cfg.move_yaw_rate)
-    for a, b in _runs(moving):
+    for a, b in true_runs(moving):
         if (b - a) / fps < cfg.min_move:
             moving[a:b] = False
-    for a, b in _runs(~moving):
+    for a, b in true_runs(~moving):
         if 0 < a and b < len(moving) and (b - a) / fps < cfg.min_still:
             moving[a:b] = True
     return moving, local
@@ -102,7 +102,7 @@ def _segments(moving: np.ndarray, local: np.ndarray, fps: float, morph, gait: st
     duty = g.duty(morph.rows)
     stride = 2 * morph.reach["foot_x"]
     segments, starts = [], []
-    for a, b in _runs(moving) + _runs(~moving):
+    for a, b in true_runs(moving) + true_runs(~moving):
         starts.append(a)
         if moving[a]:
             speed = float(np.percentile(np.linalg.norm(local[a:b], axis=-1), 90))
@@ -120,7 +120,7 @@ def _held(heights: np.ndarray, morph, fps: float, cfg: RestepConfig) -> dict[int
     width = max(1, int(round(cfg.blend * fps)))
     for ci, c in enumerate(morph.contacts):
         up = np.zeros(len(heights), dtype=bool)
-        for a, b in _runs((heights[:, c.feet] > cfg.hold_height).any(-1)):
+        for a, b in true_runs((heights[:, c.feet] > cfg.hold_height).any(-1)):
             up[a:b] = (b - a) / fps >= cfg.hold_time
         if not up.any():
             continue
@@ -134,10 +134,10 @@ def _follow_reference(targets: np.ndarray, stance: np.ndarray, index: list[int],
     points [T, P, 3] are at its middle frame; swings blend from one foothold's shift to the next."""
     T = len(stance)
     shift = np.zeros((T, len(index), 2))
-    for a, b in _runs(stance):
+    for a, b in true_runs(stance):
         mid = (a + b - 1) // 2
         shift[a:b] = reference[mid, index, :2] - targets[mid, index, :2]
-    for a, b in _runs(~stance):
+    for a, b in true_runs(~stance):
         start = shift[a - 1] if a > 0 else (shift[b] if b < T else 0.0)
         end = shift[b] if b < T else start
         u = smoothstep((np.arange(a, b) - (a - 1)) / (b - a + 1))[:, None, None]
@@ -170,11 +170,11 @@ def restep_clip(clip: MotionClip, spec, cfg: RestepConfig | None = None) -> Moti
         seg.swing_height = swing if seg.gait else None
     t = np.arange(T) / fps
     seg_of = np.clip(np.searchsorted(starts, t + 0.5 / fps, side="right") - 1, 0, len(segments) - 1)
-    stance, swing_info = _contact_schedule(segments, morph, t, seg_of, starts, None)
+    stance, swing_info = contact_schedule(segments, morph, t, seg_of, starts)
     lifted = {ci: w > 0 for ci, w in held.items()}
     for ci, window in lifted.items():
         stance[:, ci] &= ~window
-    targets, weights = _targets(segments, morph, t, frame, np.zeros((T, 6)), stance, swing_info, lifted,
+    targets, weights = point_targets(segments, morph, t, frame, np.zeros((T, 6)), stance, swing_info, lifted,
                                 starts, 1.0)
     for ci, c in enumerate(morph.contacts):
         _follow_reference(targets, stance[:, ci], c.index, points)

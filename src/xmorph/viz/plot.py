@@ -12,6 +12,7 @@ import numpy as np
 
 from xmorph.motion.clip import MotionClip
 from xmorph.motion.features import clip_to_features
+from xmorph.motion.synth.plan import true_runs
 from xmorph.viz.contact import foot_contacts
 
 ROW_HEIGHT = 2.1  # inches per subplot
@@ -74,7 +75,7 @@ def plot_clip(clip: MotionClip, out: str | Path, spec=None, dpi: int = DPI) -> P
         half = 0.5 / clip.fps
         for k, name in enumerate(contacts.names):
             line, = ax.plot(t, contacts.height[:, k], lw=1.2, label=name)
-            spans = _runs(contacts.contact[:, k])
+            spans = true_runs(contacts.contact[:, k])
             gait.broken_barh([(t[a] - half, t[b - 1] - t[a] + 2 * half) for a, b in spans], (k - 0.4, 0.8),
                              color=line.get_color())
         ax.axhline(contacts.contact_height, color="k", lw=0.7, ls="--")
@@ -139,9 +140,3 @@ def _save(fig, out: str | Path) -> Path:
         tmp.unlink(missing_ok=True)
         raise
     return out
-
-
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """[start, stop) index spans where ``mask`` is true."""
-    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
-    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)))

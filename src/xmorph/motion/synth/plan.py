@@ -204,18 +204,21 @@ def compile_plan(segments: list[Segment], morph, fps: float, swing_scale: float 
     v_world = np.einsum("tij,tj->ti", _rot_z(yaw), cmd[:, :2])
     xy = np.concatenate([[[0.0, 0.0]], np.cumsum((v_world[1:] + v_world[:-1]) / 2 * dt, axis=0)])
     frame = np.concatenate([xy, yaw[:, None]], -1)
-    stance, swing_info = _contact_schedule(segments, morph, t, seg_of, starts, cmd)
+    stance, swing_info = contact_schedule(segments, morph, t, seg_of, starts)
     lifted = _limb_windows(segments, morph, t, starts)
     for c, window in lifted.items():
         stance[:, c] &= ~window
-    targets, weights = _targets(segments, morph, t, frame, body, stance, swing_info, lifted, starts, swing_scale)
+    targets, weights = point_targets(segments, morph, t, frame, body, stance, swing_info, lifted, starts, swing_scale)
     moving = np.array([segments[s].gait is not None for s in seg_of]) & (np.abs(cmd).sum(-1) > 1e-6)
     return Plan(t=t, frame=frame, cmd=cmd, body=body, stance=stance, targets=targets, weights=weights,
                 moving=moving, clamps=clamps)
 
 
-def _contact_schedule(segments, morph, t, seg_of, starts, cmd):
-    """[T, C] stance flags and per-frame (swing height, nominal swing time) from the gait clocks."""
+def contact_schedule(segments, morph, t, seg_of, starts):
+    """[T, C] stance flags and per-frame (swing height, nominal swing time) from the gait clocks.
+
+    ``t`` [T] frame times (s), ``seg_of`` [T] each frame's segment index, ``starts`` [S] segment start times (s).
+    """
     n_c = len(morph.contacts)
     stance = np.ones((len(t), n_c), dtype=bool)
     swing_h = np.zeros(len(t))
@@ -244,7 +247,7 @@ def _contact_schedule(segments, morph, t, seg_of, starts, cmd):
     dt = t[1] - t[0] if len(t) > 1 else 1.0
     for ci in range(n_c):
         col = stance[:, ci]
-        for a, b in _runs(~col):
+        for a, b in true_runs(~col):
             if (b - a) * dt < MIN_SWING * swing_t[a]:
                 need = int(round(swing_t[a] / dt))
                 col[a:min(len(t), a + need)] = False
@@ -253,7 +256,7 @@ def _contact_schedule(segments, morph, t, seg_of, starts, cmd):
     return stance, (swing_h, swing_t)
 
 
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+def true_runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """[start, stop) index ranges where ``mask`` is true."""
     padded = np.concatenate([[False], mask, [False]])
     d = np.diff(padded.astype(np.int8))
@@ -292,7 +295,9 @@ def root_pose(plan_frame: np.ndarray, body: np.ndarray, nominal: float) -> tuple
     return pos, rot
 
 
-def _targets(segments, morph, t, frame, body, stance, swing_info, lifted, starts, swing_scale):
+def point_targets(segments, morph, t, frame, body, stance, swing_info, lifted, starts, swing_scale):
+    """World targets [T, P, 3] and weights [T, P] of every point: stance feet at the foothold of the
+    locomotion ``frame`` [T, 3] (x, y, yaw) at mid-stance, swing feet on a cycloid, then limb tasks."""
     swing_h, swing_t = swing_info
     T, P = len(t), len(morph.points)
     targets = np.zeros((T, P, 3))
@@ -302,7 +307,7 @@ def _targets(segments, morph, t, frame, body, stance, swing_info, lifted, starts
         local[:, 2] = morph.stance_height[c.index]
         col = stance[:, ci]
         # foothold of each stance run: the frame at mid-stance
-        runs = _runs(col)
+        runs = true_runs(col)
         anchor = np.zeros((T, 3))  # x, y, yaw of the contact's placement frame
         for a, b in runs:
             mid = (a + b - 1) // 2
@@ -310,7 +315,7 @@ def _targets(segments, morph, t, frame, body, stance, swing_info, lifted, starts
                 mid = 0 if b < T else mid
             anchor[a:b] = frame[mid]
         lift = lifted.get(ci)
-        for a, b in _runs(~col):
+        for a, b in true_runs(~col):
             start = anchor[a - 1] if a > 0 else frame[0]
             end = anchor[b] if b < T else frame[T - 1]
             u = (np.arange(a, b) - (a - 1)) / (b - a + 1)
@@ -322,7 +327,7 @@ def _targets(segments, morph, t, frame, body, stance, swing_info, lifted, starts
         pts = _frame_apply(anchor, local)                                     # [T, k, 3]
         # swing height (not for lifted limbs: their targets come from the limb task)
         height = np.zeros(T)
-        for a, b in _runs(~col):
+        for a, b in true_runs(~col):
             if lift is not None and lift[a]:
                 continue
             u = (np.arange(a, b) - (a - 1)) / (b - a + 1)
