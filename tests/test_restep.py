@@ -38,6 +38,7 @@ def test_a_gliding_walk_gets_planted_feet_under_the_same_root(yuna):
     assert ((out.joint_pos >= limits[:, 0] - 1e-9) & (out.joint_pos <= limits[:, 1] + 1e-9)).all()
     info = out.meta["restep"]
     assert info["gait"] == "tripod" and 0.75 < info["moving_fraction"] < 0.95 and info["held_fraction"] == 0.0
+    assert info["ik_p95_miss_mm"] < 1.0
     assert torch.allclose(out.joint_pos[:10], clip.joint_pos[:10], atol=1e-3)   # standing still: unchanged
 
 
@@ -46,7 +47,7 @@ def test_a_held_limb_keeps_the_references_joints(yuna):
 
     clip = synthesize(yuna, "raise_limb", seconds=4.0).clip
     out = restep_clip(clip, yuna)
-    assert out.meta["restep"]["held_fraction"] > 0.3
+    assert 0.03 < out.meta["restep"]["held_fraction"] < 1 / 6   # one leg of six, for part of the clip
     assert (out.joint_pos - clip.joint_pos).abs().max() < 0.05   # a clean standing clip is (nearly) a fixed point
 
 

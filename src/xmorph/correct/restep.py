@@ -146,7 +146,11 @@ def _follow_reference(targets: np.ndarray, stance: np.ndarray, index: list[int],
 
 
 def restep_clip(clip: MotionClip, spec, cfg: RestepConfig | None = None) -> MotionClip:
-    """``clip`` with re-stepped legs (same root, frames and fps); ``meta['restep']`` holds what was done."""
+    """``clip`` with re-stepped legs (same root, frames and fps).
+
+    ``meta['restep']`` holds the gait, the share of frames stepping (``moving_fraction``), of leg-frames in
+    stance and of leg-frames that keep the reference's joints (``held_fraction``), and the IK's p95 miss (mm).
+    """
     cfg = cfg or RestepConfig()
     clip.check_robot(spec)
     morph = analyse(spec)
@@ -175,7 +179,7 @@ def restep_clip(clip: MotionClip, spec, cfg: RestepConfig | None = None) -> Moti
     for ci, window in lifted.items():
         stance[:, ci] &= ~window
     targets, weights = point_targets(segments, morph, t, frame, np.zeros((T, 6)), stance, swing_info, lifted,
-                                starts, 1.0)
+                                     starts, 1.0)
     for ci, c in enumerate(morph.contacts):
         _follow_reference(targets, stance[:, ci], c.index, points)
     foot_points = {i for c in morph.contacts for i in c.index}
@@ -193,12 +197,11 @@ def restep_clip(clip: MotionClip, spec, cfg: RestepConfig | None = None) -> Moti
         q[:, joints] = (1 - a) * q[:, joints] + a * q_ref[:, joints]
     if not torch.isfinite(q).all():
         raise XMorphError(f"restep: non-finite joints for clip {clip.name!r} — report this as a bug")
-    miss = res.error * torch.tensor(weights > 0)
+    miss = res.error[torch.tensor(weights > 0)]
     meta = dict(clip.meta)
-    meta["restep"] = {"gait": gait, "moving_fraction": round(float(moving.mean()), 4),
-                      "stance_fraction": round(float(stance.mean()), 4),
-                      "held_fraction": round(float(np.mean([w.mean() for w in held.values()])) if held else 0.0, 4),
-                      "ik_p95_error_m": round(float(torch.quantile(miss[miss > 0], 0.95)) if (miss > 0).any()
-                                              else 0.0, 5)}
+    meta["restep"] = {"gait": gait, "moving_fraction": round(float(moving.mean()), 4),          # frames stepping
+                      "stance_fraction": round(float(stance.mean()), 4),                        # leg-frames
+                      "held_fraction": round(sum(float(w.sum()) for w in held.values()) / (T * len(morph.contacts)), 4),
+                      "ik_p95_miss_mm": round(1000 * float(torch.quantile(miss, 0.95)) if len(miss) else 0.0, 3)}
     return MotionClip.from_arrays(q.to(clip.joint_pos.dtype), clip.root_pos, clip.root_quat, robot=clip.robot,
                                   joint_names=list(clip.joint_names), fps=clip.fps, name=clip.name, meta=meta)
