@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
+from pytorch_kinematics.transforms import quaternion_to_matrix as quat_to_matrix
 
 from xmorph.errors import SpecError, XMorphError, closest
 from xmorph.motion.clip import MotionClip
@@ -29,6 +30,7 @@ from xmorph.motion.synth.ik import solve_ik
 from xmorph.motion.synth.kinematics import DTYPE
 from xmorph.motion.synth.morphology import analyse
 from xmorph.motion.synth.plan import Segment, contact_schedule, point_targets, smoothstep, true_runs
+from xmorph.motion.synth.quality import foot_positions
 from xmorph.spec.config import apply_mapping
 
 
@@ -67,20 +69,11 @@ class RestepConfig:
         return cfg
 
 
-def _yaw_and_rot(quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unwrapped heading [T] (rad) and rotation matrices [T, 3, 3] of quaternions [T, 4] (w, x, y, z)."""
-    w, x, y, z = quat.T
-    rot = np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], -2)
-    return np.unwrap(np.arctan2(rot[:, 1, 0], rot[:, 0, 0])), rot
-
-
 def _moving(frame: np.ndarray, fps: float, cfg: RestepConfig) -> tuple[np.ndarray, np.ndarray]:
     """[T] bool: the root moves or turns (moves shorter than ``min_move`` dropped, then pauses shorter than
     ``min_still`` filled), and the local velocity [T, 2] (m/s, heading frame)."""
-    kernel = np.ones(max(1, int(round(0.2 * fps)))) / max(1, int(round(0.2 * fps)))
+    width = max(1, int(round(0.2 * fps)))                                   # 0.2 s moving average
+    kernel = np.ones(width) / width
     vel = np.gradient(frame, 1.0 / fps, axis=0)
     vel = np.stack([np.convolve(vel[:, k], kernel, mode="same") for k in range(3)], -1)
     c, s = np.cos(frame[:, 2]), np.sin(frame[:, 2])
@@ -101,17 +94,16 @@ def _segments(moving: np.ndarray, local: np.ndarray, fps: float, morph, gait: st
     nominal = g.period * morph.reach["period"]
     duty = g.duty(morph.rows)
     stride = 2 * morph.reach["foot_x"]
-    segments, starts = [], []
-    for a, b in true_runs(moving) + true_runs(~moving):
-        starts.append(a)
+    bounds = [0, *(np.flatnonzero(np.diff(moving)) + 1), len(moving)]        # runs of equal ``moving``, in order
+    segments = []
+    for a, b in zip(bounds[:-1], bounds[1:]):
         if moving[a]:
             speed = float(np.percentile(np.linalg.norm(local[a:b], axis=-1), 90))
             period = nominal if speed * duty * nominal <= stride else stride / (speed * duty)
             segments.append(Segment((b - a) / fps, gait, period=max(period, cfg.min_period * nominal)))
         else:
             segments.append(Segment((b - a) / fps, None))
-    order = np.argsort(starts)
-    return [segments[i] for i in order], np.array(starts)[order] / fps
+    return segments, np.array(bounds[:-1]) / fps
 
 
 def _held(heights: np.ndarray, morph, fps: float, cfg: RestepConfig) -> dict[int, np.ndarray]:
@@ -160,10 +152,10 @@ def restep_clip(clip: MotionClip, spec, cfg: RestepConfig | None = None) -> Moti
     fps, T = float(clip.fps), clip.num_frames
     q_ref = clip.joint_pos.to(DTYPE)
     root_pos = clip.root_pos.to(DTYPE).numpy()
-    yaw, rot = _yaw_and_rot(clip.root_quat.to(DTYPE).numpy())
-    frame = np.concatenate([root_pos[:, :2], yaw[:, None]], -1)
+    rot = quat_to_matrix(clip.root_quat.to(DTYPE)).numpy()
+    frame = np.concatenate([root_pos[:, :2], np.unwrap(np.arctan2(rot[:, 1, 0], rot[:, 0, 0]))[:, None]], -1)
     with single_thread():
-        points = morph.kin.forward(q_ref, torch.tensor(root_pos), torch.tensor(rot)).numpy()
+        points = foot_positions(clip, spec)                                    # [T, P, 3] the reference's
     heights = points[..., 2] - morph.stance_height
     swing = cfg.swing_height if cfg.swing_height is not None else morph.reach["swing_height"]
     held = _held(heights, morph, fps, cfg)
