@@ -5,7 +5,7 @@ import pytest
 import torch
 
 from xmorph.correct.restep import RestepConfig, restep_clip
-from xmorph.errors import SpecError
+from xmorph.errors import SpecError, XMorphError
 from xmorph.metrics.reference import reference_metrics
 from xmorph.motion.clip import MotionClip
 from xmorph.spec import load_robot
@@ -52,9 +52,13 @@ def test_a_held_limb_keeps_the_references_joints(yuna):
 
 
 def test_another_gait_and_the_section_is_checked(yuna):
+    from xmorph.motion.synth import synthesize
+
     out = restep_clip(gliding_walk(yuna), yuna, RestepConfig(gait="wave"))
     assert out.meta["restep"]["gait"] == "wave"
     assert RestepConfig.from_mapping({"enabled": True, "gait": "ripple"}).gait == "ripple"
+    with pytest.raises(XMorphError, match=r"restep\.gait: gait 'tripod' needs 3 rows.*trot"):
+        restep_clip(synthesize(load_robot("go2"), "trot", seconds=4.0).clip, load_robot("go2"), RestepConfig(gait="tripod"))
     with pytest.raises(SpecError, match=r"restep\.gait.*tripod"):
         RestepConfig.from_mapping({"gait": "tripd"}, "r.yaml")
     with pytest.raises(SpecError, match=r"restep\.min_period"):

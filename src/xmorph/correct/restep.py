@@ -149,6 +149,10 @@ def restep_clip(clip: MotionClip, spec, cfg: RestepConfig | None = None) -> Moti
     if spec.fixed_base or not morph.contacts:
         raise XMorphError(f"restep: robot {spec.name!r} has no feet — set `restep: {{enabled: false}}` for this task")
     gait = cfg.gait or default_gait(morph)
+    try:
+        get_gait(gait, morph)
+    except XMorphError as exc:
+        raise XMorphError(f"restep.gait: {exc} — set restep.gait to one of them in the recipe") from None
     fps, T = float(clip.fps), clip.num_frames
     q_ref = clip.joint_pos.to(DTYPE)
     root_pos = clip.root_pos.to(DTYPE).numpy()
