@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 from types import SimpleNamespace
 
 import mujoco
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 import torch
 
+from xmorph.correct.restep import RestepConfig
 from xmorph.downstream import terms as DT
 from xmorph.downstream.config import downstream_config, load_downstream
 from xmorph.downstream.env import TaskEnv, TaskState
@@ -20,6 +22,8 @@ from xmorph.errors import SpecError
 from xmorph.spec import load_robot
 from xmorph.track import terms as T
 from xmorph.track.config import load_track_config
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _env(recipe: str, n: int = 6) -> TaskEnv:
@@ -169,7 +173,7 @@ def test_hold_success_needs_the_goal_held_with_the_limb_on_it():
     assert env.held.tolist() == [3, 0, 3, 3]
 
 
-def test_door_spring_and_config_errors():
+def test_door_spring_and_config_errors(tmp_path):
     task, _ = load_downstream("yuna_door", "smoke")
     task.scene.door.stiffness = 2.5
     cfg = load_track_config("yuna_door", "smoke")
@@ -182,6 +186,10 @@ def test_door_spring_and_config_errors():
         downstream_config({"limb": "FR_tip", "success": 0.2, "hold_s": "half"})
     with pytest.raises(SpecError, match="downstream.reference.correct"):
         downstream_config({"limb": "FR_tip", "success": 0.2, "reference": {"correct": "runs/c"}})
+    stepped = tmp_path / "stepped.yaml"                     # restep: on, but the reference is no corrected chain
+    stepped.write_text(f"name: stepped\nextends: {ROOT / 'recipes' / 'yuna_door.yaml'}\nrestep: {{enabled: true}}\n")
+    with pytest.raises(SpecError, match="restep.enabled"):
+        load_downstream(str(stepped), "smoke")
 
 
 def test_reference_through_the_xmorph_chain(tmp_path):
@@ -210,6 +218,11 @@ def test_reference_through_the_xmorph_chain(tmp_path):
     assert fixed.meta["corrected"] and fixed.num_frames == clips[0].num_frames
     assert torch.allclose(fixed.root_pos[0, :2], torch.zeros(2, dtype=fixed.root_pos.dtype), atol=1e-6)
     assert reference_source(task) == f"chain:{tmp_path / 'r?'}+{tmp_path / 'corr'} <- synth:reach"
+    task.restep = RestepConfig(enabled=True)               # the recipe's restep: section, as the correct stage
+    stepped = reference_clips(task, go2)[0]
+    assert stepped.meta["restep"]["gait"] == "trot" and not torch.equal(stepped.joint_pos, fixed.joint_pos)
+    assert reference_source(task).endswith("+restep <- synth:reach")
+    task.restep = RestepConfig()
     task.reference.correct = str(tmp_path / "nothing*")
     with pytest.raises(Exception, match="matches 0 paths"):
         reference_clips(task, go2)

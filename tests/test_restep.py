@@ -67,3 +67,21 @@ def test_another_gait_and_the_section_is_checked(yuna):
         RestepConfig.from_mapping({"hold_time": -1.0}, "r.yaml")
     with pytest.raises(SpecError, match=r"restep\.enable"):
         RestepConfig.from_mapping({"enable": True}, "r.yaml")
+
+
+def test_the_correct_stage_records_its_settings_for_later_corrections(tmp_path):
+    """xmorph skill corrects new clips with a run's corrector; stage.json's record makes them re-step as the
+    run's own references did, and a run without the record says how to get one."""
+    import json
+    from dataclasses import asdict
+
+    from xmorph.pipeline.stages import recorded_restep
+
+    with pytest.raises(XMorphError, match="correct stage has not finished"):
+        recorded_restep(tmp_path)
+    (tmp_path / "stage.json").write_text(json.dumps({"stage": "correct", "figures": {"clips": 3}}))
+    with pytest.raises(XMorphError, match="--from correct"):
+        recorded_restep(tmp_path)
+    cfg = RestepConfig(enabled=True, gait="wave", hold_time=0.8)
+    (tmp_path / "stage.json").write_text(json.dumps({"figures": {"clips": 3, "restep": asdict(cfg)}}))
+    assert recorded_restep(tmp_path) == cfg

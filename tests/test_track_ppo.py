@@ -1,4 +1,4 @@
-"""Teacher PPO: a 2-iteration smoke run, resume, bench-env and the CLI wiring."""
+"""Teacher PPO: a 2-iteration smoke run (the same seed gives the same weights), resume, bench-env and the CLI wiring."""
 
 import json
 
@@ -25,6 +25,9 @@ def test_ppo_two_iterations_and_resume(tmp_path):
     assert all(row["prior"] <= 1.0 for row in rows)
     state = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
     assert state["iteration"] == 2 and state["env"]["steps_done"] >= 12
+    train_teacher(cfg, tmp_path / "again", iterations=2, progress=False)   # the same seed: the same weights
+    again = torch.load(tmp_path / "again" / "checkpoint.pt", weights_only=False)
+    assert all(torch.equal(v, again["actor"][k]) for k, v in state["actor"].items())
     r = train_teacher(cfg, tmp_path, iterations=3, resume=True, progress=False)
     assert r["iterations"] == 3
     assert len((tmp_path / "history.jsonl").read_text().splitlines()) == 3

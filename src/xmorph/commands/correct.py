@@ -77,7 +77,6 @@ def cmd_train_correct(args) -> int:
 
 def cmd_correct(args) -> int:
     from xmorph.correct.feasibility import feasibility_report
-    from xmorph.correct.restep import restep_clip
     from xmorph.correct.train import correct_clip, load_clip_dir, load_corrector
     from xmorph.spec import load_robot
 
@@ -88,9 +87,7 @@ def cmd_correct(args) -> int:
     out = Path(args.out)
     rows = []
     for clip, path in zip(clips, clip_paths(out, clips, [args.inp])):
-        fixed = correct_clip((model, meta), clip, spec)
-        if restep.enabled:
-            fixed = restep_clip(fixed, spec, restep)
+        fixed = correct_clip((model, meta), clip, spec, restep)
         fixed.save(path)
         row = {"clip": clip.name, "frames": clip.num_frames}
         if restep.enabled:

@@ -193,10 +193,13 @@ def load_corrector(checkpoint: str | Path, spec=None, device: str = "cpu"):
 
 
 @torch.no_grad()
-def correct_clip(checkpoint, clip: MotionClip, spec=None) -> MotionClip:
+def correct_clip(checkpoint, clip: MotionClip, spec=None, restep=None) -> MotionClip:
     """The corrected ``clip``. ``checkpoint``: a path (file or run directory) or a ``(module, meta)`` pair.
 
-    A clip at another frame rate is resampled to the corrector's, corrected, and resampled back.
+    A clip at another frame rate is resampled to the corrector's, corrected, and resampled back. With
+    ``restep`` (a :class:`~xmorph.correct.restep.RestepConfig`, the recipe's ``restep:`` section) enabled, the
+    corrected clip's legs are then re-stepped (:func:`~xmorph.correct.restep.restep_clip`), as the pipeline's
+    ``correct`` stage does.
     """
     from xmorph.motion.resample import resample
 
@@ -212,4 +215,10 @@ def correct_clip(checkpoint, clip: MotionClip, spec=None) -> MotionClip:
                                    out["corrected", "root_quat"][0].double(), robot=clip.robot,
                                    joint_names=clip.joint_names, fps=work.fps, name=clip.name,
                                    meta={**clip.meta, "corrected": True}, renormalise=True)
-    return fixed if work is clip else resample(fixed, clip.fps)
+    fixed = fixed if work is clip else resample(fixed, clip.fps)
+    if restep is not None and restep.enabled:
+        from xmorph.correct.restep import restep_clip
+        from xmorph.spec import load_robot
+
+        fixed = restep_clip(fixed, spec or load_robot(meta["robot"]), restep)
+    return fixed

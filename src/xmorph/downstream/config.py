@@ -13,6 +13,8 @@ Layout (see ``docs/downstream.md`` and ``recipes/yuna_door.yaml``)::
       reference: {behaviour: reach, seconds: 4.0, params: {limb: FR_tip, x: 0.3, z: 0.1}}   # or {clips: DIR}
       # or the X-Morph chain: a G1 behaviour (or G1 clips) → retarget → correct, when the task starts:
       # reference: {behaviour: reach, params: {limb: right_hand, x: 0.35, z: -0.15}, retarget: RUN, correct: RUN}
+      # (the chain's corrected clips are re-stepped when the recipe's restep: section is enabled, as the
+      # pipeline's correct stage does)
       priors:
         action: {schedule: linear, iterations: 40}          # APEX λ (track.prior) for --prior action
         shaping: {iterations: 40, rewards: {ee_pos_imitation: {weight: 2.0, sigma: 0.1}}}
@@ -29,6 +31,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from xmorph.correct.restep import RestepConfig
 from xmorph.downstream import PRIORS
 from xmorph.downstream import terms as _terms  # noqa: F401  (the task terms the track: section lists)
 from xmorph.errors import SpecError, closest
@@ -124,6 +127,7 @@ class DownstreamCfg:
     eval: EvalCfg
     hold_s: float = 0.0         # s the goal must be held with the limb on the object (0: reached once, touched once)
     file: str = ""
+    restep: RestepConfig = field(default_factory=RestepConfig)  # the recipe's restep: section (load_downstream)
 
     @classmethod
     def from_mapping(cls, mapping: dict, file: str = "<recipe>", key: str = "downstream") -> "DownstreamCfg":
@@ -194,4 +198,10 @@ def load_downstream(recipe, profile: str | None = None):
     if "downstream" not in loaded.sections:
         raise SpecError(str(loaded.file), "downstream", "missing the 'downstream:' section",
                         "see docs/downstream.md (e.g. recipes/yuna_door.yaml)")
-    return downstream_config(loaded.sections["downstream"], str(loaded.file)), loaded
+    cfg = downstream_config(loaded.sections["downstream"], str(loaded.file))
+    cfg.restep = loaded.config("restep")
+    if cfg.restep.enabled and not cfg.reference.correct:
+        raise SpecError(str(loaded.file), "restep.enabled", "re-stepping applies to the X-Morph chain's corrected "
+                        "references, and this task has none", "set downstream.reference.retarget and "
+                        "downstream.reference.correct, or restep: {enabled: false}")
+    return cfg, loaded

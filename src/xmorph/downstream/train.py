@@ -44,7 +44,7 @@ def reference_clips(task: DownstreamCfg, spec) -> list:
 
     * ``reference.retarget`` set: the X-Morph chain — source-robot (G1) clips from ``reference.clips`` or a
       ``reference.behaviour`` synthesized on the source robot → the retargeter → the corrector (if
-      ``reference.correct``), run now;
+      ``reference.correct``; then re-stepped if the recipe's ``restep.enabled``), run now;
     * else ``reference.clips``: a folder of robot clips (e.g. the pipeline's corrected output), as they are;
     * else a ``reference.behaviour`` synthesized on the robot itself — the fallback that skips the chain,
       labelled ``synth:`` in every run record (:func:`reference_source`)."""
@@ -87,7 +87,7 @@ def _chain(task: DownstreamCfg, spec) -> list:
     clips = retarget_clips(net, clips, src="source", dst="target", fps=meta["fps"])
     if ref.correct:
         corrector = load_corrector(_run_dir(task, "correct"))
-        clips = [correct_clip(corrector, c, spec) for c in clips]
+        clips = [correct_clip(corrector, c, spec, task.restep) for c in clips]
     return clips
 
 
@@ -123,12 +123,14 @@ def _run_dir(task: DownstreamCfg, key: str) -> Path:
 
 
 def reference_source(task: DownstreamCfg) -> str:
-    """``synth:BEHAVIOUR`` / ``clips:DIR``, prefixed ``chain:RETARGET[+CORRECT] <- `` for the X-Morph chain."""
+    """``synth:BEHAVIOUR`` / ``clips:DIR``, prefixed ``chain:RETARGET[+CORRECT[+restep]] <- `` for the X-Morph
+    chain."""
     ref = task.reference
     base = f"clips:{ref.clips}" if ref.clips else f"synth:{ref.behaviour}"
     if not ref.retarget:
         return base
-    return f"chain:{ref.retarget}" + (f"+{ref.correct}" if ref.correct else "") + f" <- {base}"
+    corrected = f"+{ref.correct}" + ("+restep" if task.restep.enabled else "") if ref.correct else ""
+    return f"chain:{ref.retarget}{corrected} <- {base}"
 
 
 def variant_config(recipe, profile, prior: str, seed: int, iterations: int | None = None):

@@ -93,13 +93,15 @@ class LabelRetriever:
 
 
 def text_to_reference(text: str, run: str | Path, source: MotionSource | None = None) -> dict:
-    """Text → G1 clip → raw and corrected robot references, with the checkpoints of pipeline run ``run``.
+    """Text → G1 clip → raw and corrected robot references, with the checkpoints of pipeline run ``run`` (the
+    corrected one re-stepped when the run's ``correct`` stage re-stepped its references: recipe ``restep:``).
 
     Returns ``{"source": clip, "raw": clip, "corrected": clip, "choice": {...}}``, plus ``"tracked"`` (the
     robot's executed motion in MuJoCo) and ``"tracking"`` (its Table 2 metrics, falls) when the run has a
     trained student tracker.
     """
     from xmorph.correct.train import correct_clip
+    from xmorph.pipeline.stages import recorded_restep
     from xmorph.retarget.infer import retarget_clip
     from xmorph.spec.task import load_task
 
@@ -109,7 +111,8 @@ def text_to_reference(text: str, run: str | Path, source: MotionSource | None = 
     g1, choice = source.generate(text)
     task = load_task(report["task"])
     raw = retarget_clip(dirs["retarget_train"] / "best.pt", g1)
-    corrected = correct_clip(dirs["correct_train"], raw, task.target)  # the run dir: best.pt, else last.pt
+    corrected = correct_clip(dirs["correct_train"], raw, task.target,  # the run dir: best.pt, else last.pt
+                             recorded_restep(dirs["correct"]))      # re-stepped as the run's references are
     for clip in (raw, corrected):
         clip.meta["label"] = choice.get("chosen", text)
     result = {"source": g1, "raw": raw, "corrected": corrected, "choice": choice}

@@ -9,7 +9,7 @@ and appending a :class:`Stage` to :data:`STAGES`.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
@@ -148,9 +148,9 @@ def run_correct_train(ctx: StageContext) -> dict:
 
 def run_correct(ctx: StageContext) -> dict:
     """Correct every raw reference (then re-step its legs when the recipe's ``restep.enabled``); also writes
-    (source, corrected) pairs for the causal student."""
+    (source, corrected) pairs for the causal student. The figures record the ``restep`` settings, which
+    :func:`xmorph.interfaces.skill.text_to_reference` applies to the clips it corrects with this run."""
     from xmorph.causal.data import Pair, save_pairs
-    from xmorph.correct.restep import restep_clip
     from xmorph.correct.train import correct_clip, load_corrector
     from xmorph.motion.clip import MotionClip
 
@@ -159,15 +159,30 @@ def run_correct(ctx: StageContext) -> dict:
     restep = ctx.config("restep")
     corrected, pairs = [], []
     for raw in _clips(raw_dir / "raw"):
-        fixed = correct_clip(corrector, raw, ctx.task.target)
-        if restep.enabled:
-            fixed = restep_clip(fixed, ctx.task.target, restep)
+        fixed = correct_clip(corrector, raw, ctx.task.target, restep)
         fixed.name = raw.name
         corrected.append(fixed)
         pairs.append(Pair(raw.name, MotionClip.load(raw_dir / "source" / f"{raw.name}.npz"), fixed))
     _save_all(corrected, ctx.out / "corrected")
     save_pairs(ctx.out / "pairs", pairs)
-    return {"clips": len(corrected)}
+    return {"clips": len(corrected), "restep": asdict(restep)}
+
+
+def recorded_restep(folder: Path):
+    """The :class:`~xmorph.correct.restep.RestepConfig` that the ``correct`` stage in ``folder`` applied (its
+    ``stage.json`` records it), so that clips corrected later with the same run match its references."""
+    from xmorph.correct.restep import RestepConfig
+    from xmorph.pipeline.runner import DONE
+
+    done = Path(folder) / DONE
+    if not done.is_file():
+        raise XMorphError(f"{folder}: the run's correct stage has not finished — its restep: settings decide how "
+                          "clips are corrected with this run; run it (`xmorph run RECIPE --stages correct`)")
+    figures = json.loads(done.read_text()).get("figures", {})
+    if "restep" not in figures:
+        raise XMorphError(f"{done}: no 'restep' record (a correct stage from before xmorph recorded it) — re-run "
+                          "the stage: `xmorph run RECIPE --from correct`")
+    return RestepConfig.from_mapping(figures["restep"], str(done), "figures.restep")
 
 
 def run_causal_train(ctx: StageContext) -> dict:
