@@ -216,6 +216,17 @@ def test_contact_match_counts_feet_on_the_reference_schedule():
     assert match(e).tolist() == pytest.approx([1.0, 0.5])              # feet 0 (down) and 1 (up) match, 2 and 3 not
 
 
+def test_stance_slip_counts_the_feet_the_reference_plants_touching_or_not():
+    e = _fake_env(k=4)                                                 # reference: every foot down
+    slip = T.REWARDS["stance_slip"]
+    e.s.points_vel_w[:] = 0.0
+    e.s.points_vel_w[:, 0] = torch.tensor([0.3, 0.4, 2.0])            # foot 0 moves 0.5 m/s (vertical ignored)
+    e.s.points_w[1, 0, 2] = 0.10                                       # world 1: lifted clear, still counted
+    assert slip(e).tolist() == pytest.approx([0.5, 0.5])
+    e.refs["contact"][1, 0] = False                                    # the reference swings it: free
+    assert slip(e).tolist() == pytest.approx([0.5, 0.0])
+
+
 def test_adaptive_sampler_follows_failures():
     from xmorph.spec import load_robot
 

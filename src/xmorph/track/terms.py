@@ -278,6 +278,17 @@ def near_ground_slip(env, sigma: float = 0.025, speed_offset: float = 0.0) -> to
 
 
 @reward
+def stance_slip(env) -> torch.Tensor:
+    """Σ_feet c_ref · ‖v_xy‖ (m/s): the horizontal world speed of each foot the reference plants (its contact
+    schedule, foot point under the library's ``contact_height``), touching the floor or not; give a negative
+    weight. ``foot_slip`` gates the speed by the sensor's contact and ``near_ground_slip`` by the foot's height,
+    so a teacher escapes both by hovering its feet; here only stepping when the reference steps is free. Meant
+    for references whose feet are planted (``restep:``, docs/corrector.md). Table 13 has no such term."""
+    k = env.num_feet
+    return (env.ref("contact").float() * env.s.points_vel_w[:, :k, :2].norm(dim=-1)).sum(-1)
+
+
+@reward
 def impact(env) -> torch.Tensor:
     """Σ_feet touchdown · v_z² (the foot's vertical speed just before touching down)."""
     k = env.num_feet
