@@ -222,6 +222,7 @@ def test_tracking_soft_contact_foot_slip(go2):
     moving = make_clip(go2, velocity=(0.5, 0.0, 0.0))                      # feet on the floor, sliding at 0.5 m/s
     m = tracking_metrics(moving, moving, go2)
     assert m["foot_slip_soft"] == pytest.approx(50.0, rel=1e-6) and m["foot_slip"] == pytest.approx(50.0, rel=1e-6)
+    assert m["touching_share"] == 1.0 and m["foot_slip_touching"] == pytest.approx(50.0, rel=1e-6)
     still = make_clip(go2)
     root = still.root_pos.numpy().copy()                                    # second half: 2 cm up, moving 0.5 m/s
     half = np.arange(90) >= 45
@@ -234,10 +235,14 @@ def test_tracking_soft_contact_foot_slip(go2):
     w_low, w_high = math.exp(-(0.022 / 0.025) ** 2), math.exp(-(0.042 / 0.025) ** 2)
     assert m["foot_slip_soft"] == pytest.approx(50 * w_high / (w_low + w_high), rel=0.1)
     assert m["foot_slip_soft"] < m["foot_slip"] / 3, "the soft weight discounts feet a little off the floor"
+    assert m["touching_share"] == pytest.approx(0.5, abs=0.02), "only the still first half touches"
+    assert m["foot_slip_touching"] < 1.0
     from xmorph.metrics.params import MetricsError, TrackingMetricParams
 
     with pytest.raises(MetricsError, match="soft_contact_sigma"):
         TrackingMetricParams(soft_contact_sigma=0.0)
+    with pytest.raises(MetricsError, match="touch_height"):
+        TrackingMetricParams(touch_height=0.05)
 
 
 def test_tracking_root_velocity_in_heading_frame(go2):

@@ -217,7 +217,7 @@ def _ablation_clip_table(rows: list[dict]) -> Table:
 
     table = Table(title="per clip, uncorrected-trained / corrected-trained")
     for col in ("seed", "clip", "survived (s)", "joint MAE (deg)", "yaw rate (rad/s)", "foot slip (cm/s)",
-                "near the ground (ref)", "root speed m/s (ref)"):
+                "touching (cm/s)", "near the ground (ref)", "root speed m/s (ref)"):
         table.add_column(col, justify="left" if col == "clip" else "right")
 
     def both(row, key, nd):
@@ -227,7 +227,7 @@ def _ablation_clip_table(rows: list[dict]) -> Table:
         survived = " / ".join(f"{row[side]['survived_s']:.1f}" + (f" {','.join(row[side]['fall_reasons'])}"
                               if row[side]["fell"] else "") for side in SIDES)
         table.add_row(str(row["seed"]), row["clip"], f"{survived} of {row['clip_s']:.1f}", both(row, "joint_mae", 2),
-                      both(row, "yaw_rate_rmse", 3), both(row, "foot_slip", 1),
+                      both(row, "yaw_rate_rmse", 3), both(row, "foot_slip", 1), both(row, "foot_slip_touching", 1),
                       f"{both(row, 'near_ground_share', 2)} ({_fmt(row['ref_near_ground_share'], 2)})",
                       f"{both(row, 'root_speed', 2)} ({_fmt(row['ref_root_speed'], 2)})")
     return table

@@ -76,9 +76,15 @@ class TrackingMetricParams(FootParams):
     soft_contact_sigma: float = param(
         0.025, "height scale σ (m) of foot_slip_soft's contact weight exp(−(h/σ)²), h the foot point's own height; "
                "0.025 = the authors' Go2 ground_margin")
+    touch_height: float = param(
+        0.003, "sole height (m) at or under which an executed foot counts as touching the floor (foot_slip_touching, "
+               "touching_share); ≤ near_ground_height")
 
     def __post_init__(self):
         super().__post_init__()
+        if not 0 <= self.touch_height <= self.near_ground_height:
+            raise MetricsError(f"touch_height={self.touch_height} must be in [0, near_ground_height="
+                               f"{self.near_ground_height}] (m)")
         if self.skip_start_s < 0 or self.skip_end_s < 0:
             raise MetricsError(f"skip_start_s={self.skip_start_s} and skip_end_s={self.skip_end_s} must be ≥ 0 (s)")
         if self.soft_contact_sigma <= 0:

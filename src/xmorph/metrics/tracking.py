@@ -19,7 +19,9 @@ does (a stepping reference keeps its feet near the ground about 60–80 % of the
 exp(−(h/σ)²) (their skating loss), h ≥ 0 the foot *point*'s height above the ground with no radius subtracted,
 σ = ``soft_contact_sigma``; a planted Go2 foot (point 2.2 cm up) weighs 0.46, one 1 cm higher 0.19.
 ``root_speed`` / ``ref_root_speed`` (m/s): the executed / reference root's mean horizontal speed, which says
-whether a tracker that fell behind (``root_drift``) walked too slowly or not at all.
+whether a tracker that fell behind (``root_drift``) walked too slowly or not at all. ``touching_share`` and
+``foot_slip_touching`` (cm/s): the share of executed foot samples whose sole is at most ``touch_height`` up,
+and their mean horizontal speed — a foot sliding on the floor, where ``foot_slip`` also counts low swings.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from xmorph.motion.clip import MotionClip
 TRACKING_UNITS = {
     "joint_mae": "deg", "root_vel_rmse": "m/s", "yaw_rate_rmse": "rad/s", "base_height_std": "cm", "foot_slip": "cm/s",
     "base_height_err_mean": "cm", "base_height_std_executed": "cm", "foot_slip_soft": "cm/s",
-    "root_speed": "m/s", "ref_root_speed": "m/s",
+    "root_speed": "m/s", "ref_root_speed": "m/s", "foot_slip_touching": "cm/s",
 }
 FPS_TOLERANCE = 1e-6
 
@@ -84,6 +86,7 @@ def tracking_metrics(reference: MotionClip, executed: MotionClip, spec,
     height_error = executed_height - reference.root_pos.double()[w, 2]                       # [W] m
     feet = foot_track(executed, spec, params)
     near_ground_speed = feet.speed[w][feet.near_ground[w]]                                   # m/s
+    touching = feet.height[w] <= params.touch_height                                         # [W, K] bool
     reference_near_ground = foot_track(reference, spec, params).near_ground[w]               # [W, K] bool
     contact_weight = torch.exp(-(feet.point_height[w].clamp(min=0.0) / params.soft_contact_sigma) ** 2)   # [W, K]
 
@@ -101,6 +104,8 @@ def tracking_metrics(reference: MotionClip, executed: MotionClip, spec,
         "ref_near_ground_share": float(reference_near_ground.double().mean()),
         "root_speed": float(executed_velocity[:, :2].norm(dim=-1).mean()),
         "ref_root_speed": float(reference_velocity[:, :2].norm(dim=-1).mean()),
+        "touching_share": float(touching.double().mean()),
+        "foot_slip_touching": cm * mean(feet.speed[w][touching].numpy().astype(np.float64)),
         "frames": w.stop - w.start,
     }
 

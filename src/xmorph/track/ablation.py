@@ -187,7 +187,8 @@ def pool_pairs(pairs: dict) -> dict:
             "episodes": clips, "feet": feet, **matched, "clips": rows}
 
 
-CLIP_KEYS = ("joint_mae", "yaw_rate_rmse", "foot_slip", "near_ground_share", "root_speed")   # per side in clip_rows
+CLIP_KEYS = ("joint_mae", "yaw_rate_rmse", "foot_slip", "foot_slip_touching", "near_ground_share",
+             "root_speed")                                    # per side in clip_rows
 REF_CLIP_KEYS = ("ref_near_ground_share", "ref_root_speed")   # the reference's, once per row in clip_rows
 
 

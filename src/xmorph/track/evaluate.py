@@ -38,7 +38,8 @@ PAPER_TABLE2 = {"joint_mae": (6.57, 5.45, 17.4), "root_vel_rmse": (0.479, 0.413,
                 "foot_slip": (29.29, 24.30, 17.5)}
 GOAL_KEYS = ("joint_mae", "yaw_rate_rmse", "foot_slip")       # the improvement goals
 # how to read Table 2 (metrics.tracking): is it stepping, is it keeping up with its reference?
-READING_KEYS = ("near_ground_share", "ref_near_ground_share", "foot_slip_soft", "root_speed", "ref_root_speed")
+READING_KEYS = ("near_ground_share", "ref_near_ground_share", "foot_slip_soft", "root_speed", "ref_root_speed",
+                "touching_share", "foot_slip_touching")
 
 
 # ----------------------------------------------------------------------------------------- policies
