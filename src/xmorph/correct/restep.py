@@ -23,6 +23,7 @@ from pytorch_kinematics.transforms import quaternion_to_matrix as quat_to_matrix
 
 from xmorph.errors import SpecError, XMorphError, closest
 from xmorph.motion.clip import MotionClip
+from xmorph.motion.summary import yaw
 from xmorph.motion.synth.behaviours import default_gait
 from xmorph.motion.synth.core import single_thread
 from xmorph.motion.synth.gaits import get_gait
@@ -157,7 +158,7 @@ def restep_clip(clip: MotionClip, spec, cfg: RestepConfig | None = None) -> Moti
     q_ref = clip.joint_pos.to(DTYPE)
     root_pos = clip.root_pos.to(DTYPE).numpy()
     rot = quat_to_matrix(clip.root_quat.to(DTYPE)).numpy()
-    frame = np.concatenate([root_pos[:, :2], np.unwrap(np.arctan2(rot[:, 1, 0], rot[:, 0, 0]))[:, None]], -1)
+    frame = np.concatenate([root_pos[:, :2], yaw(clip.root_quat.to(DTYPE).numpy())[:, None]], -1)
     with single_thread():
         points = foot_positions(clip, spec)                                    # [T, P, 3] the reference's
     heights = points[..., 2] - morph.stance_height

@@ -167,6 +167,11 @@ def _sole_heights(env) -> torch.Tensor:
     return env.s.points_w[:, :env.num_feet, 2] - env.foot_offsets
 
 
+def _foot_speeds(env) -> torch.Tensor:
+    """[N, K] each foot point's horizontal world speed (m/s)."""
+    return env.s.points_vel_w[:, :env.num_feet, :2].norm(dim=-1)
+
+
 def _kernel(err: torch.Tensor, sigma: float) -> torch.Tensor:
     return torch.exp(-err / (sigma * sigma))
 
@@ -221,8 +226,7 @@ def swing_clearance(env, height: float = 0.05, speed: float = 0.3, sigma: float 
     ``foot_clearance``, made one-sided). Table 13 has no such term and no recipe uses it: at weight 1 the Go2
     teachers slid their feet less instead of stepping, and on planted references the corrected-trained one
     still slipped twice as much as the raw-trained one (docs/tracking.md, "Reading foot slip")."""
-    k = env.num_feet
-    cost = clearance_shortfall(_sole_heights(env), env.s.points_vel_w[:, :k, :2].norm(dim=-1), height, speed)
+    cost = clearance_shortfall(_sole_heights(env), _foot_speeds(env), height, speed)
     return _kernel(cost.sum(-1), sigma)
 
 
@@ -272,9 +276,8 @@ def near_ground_slip(env, sigma: float = 0.025, speed_offset: float = 0.0) -> to
     (kernel-weighted) mean speed is ≤ c, so a foot planted still near the floor earns c and one gliding faster
     than c costs. recipes/go2_locomotion.yaml uses c = 0.1 at weight −0.5 with kp 40 / kd 1; with the authors' Go2
     gains, or on Yuna, c = 0 did not help (docs/tracking.md, "Reading foot slip")."""
-    k = env.num_feet
     near = torch.exp(-(_sole_heights(env).clamp(min=0.0) / sigma).square())
-    return (near * (env.s.points_vel_w[:, :k, :2].norm(dim=-1) - speed_offset)).sum(-1)
+    return (near * (_foot_speeds(env) - speed_offset)).sum(-1)
 
 
 @reward
@@ -284,8 +287,7 @@ def stance_slip(env) -> torch.Tensor:
     weight. ``foot_slip`` gates the speed by the sensor's contact and ``near_ground_slip`` by the foot's height,
     so a teacher escapes both by hovering its feet; here only stepping when the reference steps is free. Meant
     for references whose feet are planted (``restep:``, docs/corrector.md). Table 13 has no such term."""
-    k = env.num_feet
-    return (env.ref("contact").float() * env.s.points_vel_w[:, :k, :2].norm(dim=-1)).sum(-1)
+    return (env.ref("contact").float() * _foot_speeds(env)).sum(-1)
 
 
 @reward

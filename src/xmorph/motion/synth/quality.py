@@ -12,9 +12,9 @@
 from __future__ import annotations
 
 import numpy as np
-import torch
 from pytorch_kinematics.transforms import quaternion_to_matrix as quat_to_matrix
 
+from xmorph.motion.summary import yaw
 from xmorph.motion.synth.kinematics import DTYPE
 from xmorph.motion.synth.morphology import analyse
 
@@ -59,9 +59,7 @@ def velocity_error(clip, plan, window: float = 1.0) -> float:
     steady = np.abs(np.diff(cmd, axis=0)).max(-1) < 1e-9
     n = int(window * fps)
     pos = clip.root_pos.double().numpy()
-    qw = torch.as_tensor(clip.root_quat.double())
-    r = quat_to_matrix(qw).numpy()
-    yaw = np.unwrap(np.arctan2(r[:, 1, 0], r[:, 0, 0]))
+    heading = yaw(clip.root_quat.double().numpy())
     worst = 0.0
     start = None
     for i in range(len(steady) + 1):
@@ -79,7 +77,7 @@ def velocity_error(clip, plan, window: float = 1.0) -> float:
             mid = (plan.frame[a:b, 2] + plan.frame[a + 1:b + 1, 2]) / 2
             ch, sh = np.cos(mid), np.sin(mid)
             v_body = np.stack([ch * v_world[:, 0] + sh * v_world[:, 1], -sh * v_world[:, 0] + ch * v_world[:, 1]], -1)
-            achieved = np.array([v_body[:, 0].mean(), v_body[:, 1].mean(), (yaw[b] - yaw[a]) / dt])
+            achieved = np.array([v_body[:, 0].mean(), v_body[:, 1].mean(), (heading[b] - heading[a]) / dt])
             scale = max(np.linalg.norm(c[:2]), 1e-9)
             err_v = np.linalg.norm(achieved[:2] - c[:2]) / scale if scale > 1e-6 else 0.0
             err_w = abs(achieved[2] - c[2]) / abs(c[2]) if abs(c[2]) > 1e-6 else 0.0
