@@ -79,6 +79,9 @@ def test_the_correct_stage_records_its_settings_for_later_corrections(tmp_path):
 
     with pytest.raises(XMorphError, match="correct stage has not finished"):
         recorded_restep(tmp_path)
+    (tmp_path / "stage.json").write_text('{"stage": "correct", "figu')            # cut short
+    with pytest.raises(XMorphError, match="stage.json: not valid JSON"):
+        recorded_restep(tmp_path)
     (tmp_path / "stage.json").write_text(json.dumps({"stage": "correct", "figures": {"clips": 3}}))
     with pytest.raises(XMorphError, match="--from correct"):
         recorded_restep(tmp_path)

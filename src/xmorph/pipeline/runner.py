@@ -26,6 +26,16 @@ from xmorph.spec.yaml_io import write_text_atomic
 DONE = "stage.json"
 
 
+def read_record(folder: Path) -> dict:
+    """The finished stage's record in ``folder`` (its ``stage.json``: stage, hash, seconds, figures)."""
+    done = Path(folder) / DONE
+    try:
+        return json.loads(done.read_text())
+    except json.JSONDecodeError as exc:
+        raise XMorphError(f"{done}: not valid JSON ({exc}) — delete the file and re-run the stage "
+                          f"(`xmorph run RECIPE --from {Path(folder).name.rsplit('-', 1)[0]}`)") from None
+
+
 def stage_hash(recipe: Recipe, stage: Stage, upstream: dict[str, str]) -> str:
     """Hash of everything that determines ``stage``'s output.
 
@@ -120,7 +130,7 @@ def run_pipeline(recipe_name: str, profile: str | None = None, out: str | Path |
         if state == "needs":
             raise XMorphError(f"stage {stage.name!r} needs {missing} — run them first (drop --stages, or add them)")
         if state == "cached":
-            results[stage.name] = json.loads(done_file.read_text())
+            results[stage.name] = read_record(dirs[stage.name])
             if stage.name in todo:
                 log(f"cached: {stage.name} ({dirs[stage.name].name})")
             continue

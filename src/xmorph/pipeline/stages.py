@@ -172,13 +172,13 @@ def recorded_restep(folder: Path):
     """The :class:`~xmorph.correct.restep.RestepConfig` that the ``correct`` stage in ``folder`` applied (its
     ``stage.json`` records it), so that clips corrected later with the same run match its references."""
     from xmorph.correct.restep import RestepConfig
-    from xmorph.pipeline.runner import DONE
+    from xmorph.pipeline.runner import DONE, read_record
 
     done = Path(folder) / DONE
     if not done.is_file():
         raise XMorphError(f"{folder}: the run's correct stage has not finished — its restep: settings decide how "
                           "clips are corrected with this run; run it (`xmorph run RECIPE --stages correct`)")
-    figures = json.loads(done.read_text()).get("figures", {})
+    figures = read_record(folder).get("figures", {})
     if "restep" not in figures:
         raise XMorphError(f"{done}: no 'restep' record (a correct stage from before xmorph recorded it) — re-run "
                           "the stage: `xmorph run RECIPE --from correct`")
