@@ -148,6 +148,34 @@ def test_eval_tracker_metrics_video_and_compare(runs, tmp_path, capsys):
     assert "per joint" in capsys.readouterr().out
 
 
+def test_eval_ignore_terminations_keeps_a_lagging_tracker_running(runs, tmp_path):
+    from xmorph.errors import SpecError, XMorphError
+    from xmorph.motion.clip import MotionClip
+    from xmorph.track.ablation import AblationConfig
+    from xmorph.track.evaluate import evaluate_tracker
+    from xmorph.track.reference import synthetic_clip
+
+    spec = load_robot("go2")
+    walk = synthetic_clip(spec, "walk", seconds=1.5, fps=50.0, seed=5)
+    t = torch.arange(walk.num_frames, dtype=torch.float64) / walk.fps
+    root = torch.as_tensor(walk.root_pos).clone()
+    root[:, 0] += 4.0 * t                                     # the reference runs away at 4 m/s: 1 m ahead at 0.25 s
+    refs = tmp_path / "refs"
+    refs.mkdir()
+    MotionClip.from_arrays(walk.joint_pos, root, walk.root_quat, robot="go2", joint_names=list(spec.joint_names),
+                           fps=walk.fps, name="runaway").save(refs / "runaway.npz")
+    upright = ("undesired_contact", "base_height", "orientation")  # the untrained student sags: only drift counts
+    lag = evaluate_tracker(runs["root"] / "student", refs, ignore_terminations=upright)["clips"][0]
+    assert lag["fell"] and lag["fall_reasons"] == ["root_drift"] and lag["survived_s"] < 0.8
+    kept = evaluate_tracker(runs["root"] / "student", refs, ignore_terminations=upright + ("root_drift",))
+    assert kept["ignore_terminations"] == [*upright, "root_drift"]
+    assert not kept["clips"][0]["fell"] and kept["clips"][0]["survived_s"] == pytest.approx(1.5, abs=0.03)
+    with pytest.raises(XMorphError, match="--ignore-termination root_drfit.*root_drift"):
+        evaluate_tracker(runs["root"] / "student", refs, ignore_terminations=("root_drfit",))
+    with pytest.raises(SpecError, match="ablation.ignore_terminations"):
+        AblationConfig.from_mapping({"ignore_terminations": "root_drift"}, "r.yaml")
+
+
 def test_cli(runs, tmp_path, capsys):
     from xmorph.cli import build_parser, main
     from xmorph.commands import track

@@ -90,12 +90,13 @@ def cmd_eval_tracker(args) -> int:
     if bool(args.policy) == bool(args.compare):
         raise XMorphError("give --policy RUN (one tracker) or --compare RUN_UNCORRECTED RUN_CORRECTED")
     common = dict(randomise=args.randomise, seed=args.seed, skip_start_s=args.skip_start, skip_end_s=args.skip_end,
-                  window_s=args.window,
+                  window_s=args.window, ignore_terminations=tuple(args.ignore_termination),
                   recipe=args.recipe, profile=args.profile)
     if args.compare:
         result = compare_trackers(args.compare[0], args.compare[1], args.refs, **common)
         near = [result[side]["pooled"]["near_ground_share"] for side in ("uncorrected", "corrected")]
-        table = Table(title=f"Table 2 layout: {result['robot']}, {result['refs']}, DR {'on' if args.randomise else 'off'}, "
+        table = Table(title=f"Table 2 layout: {result['robot']}, {result['refs']}, DR {'on' if args.randomise else 'off'}"
+                            f"{_ignoring(args)}, "
                             f"falls {result['falls']['uncorrected']} / {result['falls']['corrected']}, feet near the "
                             f"ground {_fmt(near[0], 2)} / {_fmt(near[1], 2)} (reference "
                             f"{_fmt(result['corrected']['pooled']['ref_near_ground_share'], 2)})")
@@ -117,7 +118,7 @@ def cmd_eval_tracker(args) -> int:
         return 0
     result = evaluate_tracker(args.policy, args.refs, video=args.video, **common)
     table = Table(title=f"{result['kind']} {result['policy']} on {result['refs']} ({result['robot']}), "
-                        f"DR {'on' if args.randomise else 'off'}, λ = 0: falls {result['pooled']['falls']}"
+                        f"DR {'on' if args.randomise else 'off'}{_ignoring(args)}, λ = 0: falls {result['pooled']['falls']}"
                         f"/{result['pooled']['clips']}, feet near the ground {_fmt(result['pooled']['near_ground_share'], 2)}"
                         f" (reference {_fmt(result['pooled']['ref_near_ground_share'], 2)})")
     table.add_column("clip")
@@ -151,6 +152,16 @@ def _joint_table(trackers: dict[str, dict]) -> Table:
     return table
 
 
+def _ignoring(args) -> str:
+    return f", {', '.join(args.ignore_termination)} ending nothing" if args.ignore_termination else ""
+
+
+def _ignore_termination_arg(p, prefix: str = "") -> None:
+    p.add_argument("--ignore-termination", action="append", default=[], metavar="TERM",
+                   help=f"{prefix}a termination term that ends no episode (repeatable; root_drift: the live sim2sim "
+                        "protocol, where a tracker that falls behind keeps tracking)")
+
+
 def add_eval_tracker(eval_subparsers) -> None:
     """Add ``tracker`` to the ``xmorph eval`` sub-parsers (paper Table 2)."""
     p = eval_subparsers.add_parser("tracker", help="tracking quality of a tracker in MuJoCo (paper Table 2)")
@@ -163,6 +174,7 @@ def add_eval_tracker(eval_subparsers) -> None:
     p.add_argument("--video", default=None, help="write worst | best clip (executed, reference ghost) to .mp4/.gif")
     p.add_argument("--window", type=float, default=0.0,
                    help="cut every clip into episodes of this many seconds (e.g. 10), each started from its reference")
+    _ignore_termination_arg(p)
     p.add_argument("--skip-start", type=float, default=0.0, help="seconds left out at the start of each clip")
     p.add_argument("--skip-end", type=float, default=0.0, help="seconds left out at the end of each clip")
     p.add_argument("--recipe", default=None, help="for a teacher run: evaluate it in this recipe's env "
@@ -180,9 +192,11 @@ def cmd_eval_ablation(args) -> int:
     from xmorph.track.ablation import evaluate_ablation
     from xmorph.track.evaluate import TABLE2, TABLE2_NAMES
 
-    result = evaluate_ablation(args.folder, args.refs, randomise=args.randomise, window_s=args.window)
+    result = evaluate_ablation(args.folder, args.refs, randomise=args.randomise, window_s=args.window,
+                               ignore_terminations=tuple(args.ignore_termination))
     near = result["feet"]["near_ground_share"]
-    table = Table(title=f"Reference ablation, {result['robot']}, seeds {result['seeds']}, {result['refs']}: falls "
+    table = Table(title=f"Reference ablation, {result['robot']}, seeds {result['seeds']}, {result['refs']}"
+                        f"{_ignoring(args)}: falls "
                         f"{result['falls']['uncorrected']} / {result['falls']['corrected']} of {result['episodes']}"
                         f"{_reasons(result['fall_reasons'])}, "
                         f"feet near the ground {_fmt(near['uncorrected'], 2)} / {_fmt(near['corrected'], 2)} "
@@ -241,6 +255,7 @@ def add_eval_ablation(eval_subparsers) -> None:
                    "clips: another stream); default: the pairs' own compare.json")
     p.add_argument("--randomise", action="store_true", help="with --refs: domain randomisation on")
     p.add_argument("--window", type=float, default=0.0, help="with --refs: episodes of this many seconds")
+    _ignore_termination_arg(p, "with --refs: ")
     p.add_argument("--clips", action="store_true", help="also print one row per seed pair and clip: where each "
                    "teacher stopped and why, its joint MAE, yaw rate, foot slip and share of feet near the ground (the JSON "
                    "always holds them, as clips)")

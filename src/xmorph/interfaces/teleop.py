@@ -356,16 +356,11 @@ class SimTracker:
         self.policy, self.spec = policy, load_robot(policy.cfg.robot)
         self.dt = self.spec.sim_dt * self.spec.decimation
         window = self.clip(poses)
-        self.cfg = eval_config(policy.cfg, [window], False, self.dt)
+        self.cfg = eval_config(policy.cfg, [window], False, self.dt, ignore_terminations)
         self.env = policy.make_env(self.cfg, [window], noise=False)
         self.base = self.env.base_env
         self.base.sampler = _FixedStarts(1)      # resets place the robot on frame 0 of the window: "now"
-        names = {t.term for t in self.cfg.terminations}
-        unknown = set(ignore_terminations) - names - {"root_drift"}
-        if unknown:
-            raise XMorphError(f"--ignore-termination {', '.join(sorted(unknown))}: the recipe's terminations are "
-                              f"{', '.join(sorted(names))}")
-        self.falls = [t for t in self.cfg.terminations if t.term not in set(ignore_terminations)]
+        self.falls = self.cfg.terminations       # the ignored terms end nothing: the env no longer has them
         self.td = None
 
     def clip(self, poses: list[Pose]) -> MotionClip:

@@ -25,7 +25,7 @@ from pathlib import Path
 from xmorph.errors import SpecError, XMorphError
 from xmorph.spec.config import apply_mapping
 from xmorph.spec.yaml_io import write_text_atomic
-from xmorph.track.evaluate import TABLE2, compare_trackers, improvement_rows
+from xmorph.track.evaluate import TABLE2, compare_trackers, improvement_rows, kept_terminations
 
 SIDES = ("uncorrected", "corrected")
 SUMMARY = "summary.json"     # in a teacher's folder once it finished its iterations
@@ -42,6 +42,8 @@ class AblationConfig:
     workers: int = 1               # teachers trained at once, one process each (≤ the machine's cores)
     window_s: float = 0.0          # evaluation episodes of this length (0: whole clips)
     randomise: bool = False        # evaluate with the recipe's domain randomisation on
+    ignore_terminations: list = field(default_factory=list)   # terms that end no evaluation episode (root_drift:
+                                                               # the live sim2sim protocol, xmorph.track.evaluate)
 
     @classmethod
     def from_mapping(cls, mapping, file: str = "<recipe>", key: str = "ablation") -> "AblationConfig":
@@ -53,6 +55,10 @@ class AblationConfig:
                             "e.g. seeds: [1, 2, 3]")
         if len(set(self.seeds)) != len(self.seeds):
             raise SpecError(file, f"{key}.seeds", f"seeds repeat: {self.seeds}", "list each seed once")
+        if not (isinstance(self.ignore_terminations, (list, tuple))
+                and all(isinstance(t, str) for t in self.ignore_terminations)):
+            raise SpecError(file, f"{key}.ignore_terminations", f"expected a list of termination names, got "
+                            f"{self.ignore_terminations!r}", "e.g. ignore_terminations: [root_drift]")
         if self.iterations < 0 or self.workers < 1 or self.window_s < 0:
             raise SpecError(file, key, f"iterations {self.iterations}, workers {self.workers}, window_s "
                             f"{self.window_s}: need iterations ≥ 0, workers ≥ 1, window_s ≥ 0",
@@ -85,9 +91,10 @@ def _finished(pair: Path, side: str) -> bool:
     return (pair / side / SUMMARY).is_file()
 
 
-def _compare(pair: Path, refs, randomise: bool, window_s: float) -> dict:
+def _compare(pair: Path, refs, randomise: bool, window_s: float, ignore_terminations) -> dict:
     """:func:`compare_trackers` of the seed pair in folder ``pair`` on ``refs``."""
-    return compare_trackers(pair / "uncorrected", pair / "corrected", refs, randomise=randomise, window_s=window_s)
+    return compare_trackers(pair / "uncorrected", pair / "corrected", refs, randomise=randomise, window_s=window_s,
+                            ignore_terminations=tuple(ignore_terminations))
 
 
 def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path, out: Path, cfg: AblationConfig,
@@ -102,6 +109,7 @@ def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path,
     Returns the pooled result (:func:`pool_pairs`), also written to ``out/ablation.json``.
     """
     out = Path(out)
+    kept_terminations(track_cfg.terminations, cfg.ignore_terminations)     # a misspelt name fails before training
     jobs = [(side_config(track_cfg, s, cfg.iterations), [str(p) for p in train_clips[side]],
              str(out / f"seed{s}" / side)) for s in cfg.seeds for side in SIDES if not _finished(out / f"seed{s}", side)]
 
@@ -109,7 +117,7 @@ def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path,
         for s in cfg.seeds:
             pair = out / f"seed{s}"
             if all(_finished(pair, side) for side in SIDES) and not (pair / COMPARE).is_file():
-                result = _compare(pair, held_refs, cfg.randomise, cfg.window_s)
+                result = _compare(pair, held_refs, cfg.randomise, cfg.window_s, cfg.ignore_terminations)
                 write_text_atomic(pair / COMPARE, json.dumps(result, indent=1, default=float))
                 log(f"ablation: seed {s} compared ({pair / COMPARE})")
 
@@ -131,11 +139,13 @@ def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path,
     return pooled
 
 
-def evaluate_ablation(folder: str | Path, refs=None, randomise: bool = False, window_s: float = 0.0) -> dict:
+def evaluate_ablation(folder: str | Path, refs=None, randomise: bool = False, window_s: float = 0.0,
+                      ignore_terminations=()) -> dict:
     """Pool the finished seed pairs of an ablation folder (``OUT/ablation-<hash>``).
 
     Without ``refs`` from their ``compare.json``; with ``refs`` (e.g. the raw held-out references: another
-    stream) every pair is run on those first. Returns :func:`pool_pairs`' result."""
+    stream) every pair is run on those first, under ``randomise``, ``window_s`` and ``ignore_terminations``
+    (:mod:`xmorph.track.evaluate`). Returns :func:`pool_pairs`' result."""
     folder = Path(folder)
     seeds = sorted(int(p.name[len("seed"):]) for p in folder.glob("seed*") if all(_finished(p, side) for side in SIDES))
     if not seeds:
@@ -149,7 +159,7 @@ def evaluate_ablation(folder: str | Path, refs=None, randomise: bool = False, wi
                 raise XMorphError(f"{pair}: no {COMPARE} yet — give --refs, or let the ablation stage finish")
             pairs[s] = json.loads((pair / COMPARE).read_text())
         else:
-            pairs[s] = _compare(pair, refs, randomise, window_s)
+            pairs[s] = _compare(pair, refs, randomise, window_s, ignore_terminations)
     return pool_pairs(pairs)
 
 
@@ -183,6 +193,7 @@ def pool_pairs(pairs: dict) -> dict:
     clips = sum(p[SIDES[0]]["pooled"]["clips"] for p in pairs.values())
     rows = clip_rows(pairs)
     return {"robot": first["robot"], "refs": first["refs"], "randomise": first["randomise"],
+            "ignore_terminations": first.get("ignore_terminations", []),
             "seeds": [int(s) for s in pairs], "table": table, "falls": falls, "fall_reasons": fall_reasons(rows),
             "episodes": clips, "feet": feet, **matched, "clips": rows}
 

@@ -8,7 +8,9 @@ joint trajectory (one frame per control step; frame t pairs with reference frame
 it survived. Pooled values are frame-weighted over clips (RMSEs: root of the frame-weighted mean square).
 ``window_s`` > 0 cuts every clip into consecutive windows of that length (a last, shorter window is kept if it
 is at least half as long), each its own episode (``clip@start_s``): long clips become the issue's "10 s
-episodes", and a fall ends only its window.
+episodes", and a fall ends only its window. ``ignore_terminations`` names termination terms that end no
+episode here: ``root_drift`` as in the live sim2sim (:mod:`xmorph.interfaces.teleop`, the paper's Table 2
+protocol), so a tracker that falls behind its reference is scored over the whole clip instead of leaving it.
 
 Policies: a student run (``--stage student``) or a teacher run; both checkpoints hold the config they were
 trained with (older teacher checkpoints only their recipe's path: give ``recipe`` and ``profile``). A teacher
@@ -186,8 +188,20 @@ class Rollout:
     metrics: dict = field(default_factory=dict)
 
 
-def eval_config(cfg, clips, randomise: bool, control_dt: float):
+def kept_terminations(terminations, ignore) -> list:
+    """The termination terms of ``terminations`` (a config's list) not named in ``ignore`` (term names). A name
+    that is not among them is an error, except ``root_drift`` (the live default, which some recipes lack)."""
+    names = {t.term for t in terminations}
+    unknown = set(ignore) - names - {"root_drift"}
+    if unknown:
+        raise XMorphError(f"--ignore-termination {', '.join(sorted(unknown))}: the recipe's terminations are "
+                          f"{', '.join(sorted(names))}")
+    return [t for t in terminations if t.term not in set(ignore)]
+
+
+def eval_config(cfg, clips, randomise: bool, control_dt: float, ignore_terminations=()):
     cfg = copy.deepcopy(cfg)
+    cfg.terminations = kept_terminations(cfg.terminations, ignore_terminations)
     cfg.env.init_noise = {k: 0.0 for k in cfg.env.init_noise}
     cfg.env.observation_noise = False
     cfg.env.num_envs = len(clips)
@@ -198,12 +212,13 @@ def eval_config(cfg, clips, randomise: bool, control_dt: float):
     return cfg
 
 
-def rollout(policy: Policy, clips: list[MotionClip], randomise: bool = False, seed: int = 0) -> list[Rollout]:
+def rollout(policy: Policy, clips: list[MotionClip], randomise: bool = False, seed: int = 0,
+            ignore_terminations=()) -> list[Rollout]:
     """Run ``policy`` on every clip (one world each, in parallel); see the module docstring."""
     from xmorph.spec import load_robot
 
     spec = load_robot(policy.cfg.robot)
-    cfg = eval_config(policy.cfg, clips, randomise, spec.sim_dt * spec.decimation)
+    cfg = eval_config(policy.cfg, clips, randomise, spec.sim_dt * spec.decimation, ignore_terminations)
     env = policy.make_env(cfg, clips, noise=randomise, seed=seed)
     base = env.base_env
     if policy.kind == "teacher":
@@ -316,7 +331,7 @@ def windows(clips: list[MotionClip], window_s: float) -> list[MotionClip]:
     return out
 
 
-def _policy_rollouts(run, refs, randomise: bool, recipe, profile, seed: int, window_s: float):
+def _policy_rollouts(run, refs, randomise: bool, recipe, profile, seed: int, window_s: float, ignore_terminations):
     """(policy, spec, refs description, rollouts) of the tracker ``run`` on ``refs``."""
     from xmorph.spec import load_robot
 
@@ -325,20 +340,24 @@ def _policy_rollouts(run, refs, randomise: bool, recipe, profile, seed: int, win
     clips, source = load_refs(refs, policy.cfg, spec)
     if window_s > 0:
         clips = windows(clips, window_s)
-    return policy, spec, source, rollout(policy, clips, randomise=randomise, seed=seed)
+    return policy, spec, source, rollout(policy, clips, randomise, seed, ignore_terminations)
 
 
-def _result(run, policy, spec, source: str, randomise: bool, window_s: float, scored: dict) -> dict:
+def _result(run, policy, spec, source: str, randomise: bool, window_s: float, ignore_terminations,
+            scored: dict) -> dict:
     return {"policy": str(run), "kind": policy.kind, "robot": spec.name, "refs": source, "randomise": randomise,
-            "prior": 0.0, "window_s": window_s, **scored}
+            "prior": 0.0, "window_s": window_s, "ignore_terminations": list(ignore_terminations), **scored}
 
 
 def evaluate_tracker(run, refs=None, randomise: bool = False, recipe=None, profile=None, seed: int = 0,
                      skip_start_s: float = 0.0, skip_end_s: float = 0.0, video: str | Path | None = None,
-                     video_size: tuple[int, int] = (320, 240), window_s: float = 0.0) -> dict:
+                     video_size: tuple[int, int] = (320, 240), window_s: float = 0.0,
+                     ignore_terminations=()) -> dict:
     """Table 2 metrics of the tracker ``run`` on ``refs`` (see the module docstring)."""
-    policy, spec, source, ros = _policy_rollouts(run, refs, randomise, recipe, profile, seed, window_s)
-    result = _result(run, policy, spec, source, randomise, window_s, score(ros, spec, skip_start_s, skip_end_s))
+    policy, spec, source, ros = _policy_rollouts(run, refs, randomise, recipe, profile, seed, window_s,
+                                                 ignore_terminations)
+    result = _result(run, policy, spec, source, randomise, window_s, ignore_terminations,
+                     score(ros, spec, skip_start_s, skip_end_s))
     if video:
         result["video"] = write_best_worst(ros, video, size=video_size)
     return result
@@ -416,20 +435,22 @@ def improvement_rows(a: dict, b: dict) -> dict:
 
 
 def compare_trackers(run_a, run_b, refs=None, randomise: bool = False, seed: int = 0, skip_start_s: float = 0.0,
-                     skip_end_s: float = 0.0, recipe=None, profile=None, window_s: float = 0.0) -> dict:
+                     skip_end_s: float = 0.0, recipe=None, profile=None, window_s: float = 0.0,
+                     ignore_terminations=()) -> dict:
     """Paper Table 2 layout: tracker A (uncorrected references) vs B (corrected), same reference stream.
 
     ``table``: :func:`improvement_rows` over all the frames each tracker ran. ``matched``: the same over the
     frames both ran (:func:`common_frames`) — on clips where one tracker falls early, the other's metrics
     otherwise also cover the part the first never reached."""
-    pa, spec, source, ra = _policy_rollouts(run_a, refs, randomise, recipe, profile, seed, window_s)
-    pb, spec_b, _, rb = _policy_rollouts(run_b, refs, randomise, recipe, profile, seed, window_s)
+    protocol = (recipe, profile, seed, window_s, ignore_terminations)
+    pa, spec, source, ra = _policy_rollouts(run_a, refs, randomise, *protocol)
+    pb, spec_b, _, rb = _policy_rollouts(run_b, refs, randomise, *protocol)
     if spec.name != spec_b.name:
         raise XMorphError(f"--compare: {run_a} tracks {spec.name}, {run_b} {spec_b.name}")
-    a = _result(run_a, pa, spec, source, randomise, window_s, score(ra, spec, skip_start_s, skip_end_s))
-    b = _result(run_b, pb, spec, source, randomise, window_s, score(rb, spec, skip_start_s, skip_end_s))
+    a, b = (_result(run, p, spec, source, randomise, window_s, ignore_terminations,
+                    score(r, spec, skip_start_s, skip_end_s)) for run, p, r in ((run_a, pa, ra), (run_b, pb, rb)))
     ca, cb = (score(r, spec, skip_start_s, skip_end_s)["pooled"] for r in common_frames(ra, rb))
     return {"uncorrected": a, "corrected": b, "table": improvement_rows(a["pooled"], b["pooled"]),
             "matched": {"table": improvement_rows(ca, cb), "frames": ca["frames"]}, "robot": spec.name,
-            "refs": source, "randomise": randomise,
+            "refs": source, "randomise": randomise, "ignore_terminations": list(ignore_terminations),
             "falls": {"uncorrected": a["pooled"]["falls"], "corrected": b["pooled"]["falls"]}}
