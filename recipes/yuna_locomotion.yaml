@@ -1,8 +1,14 @@
 # Yuna hexapod locomotion recipe. `track:` = tracking env + privileged PPO teacher (paper §3.4, App. D).
-# Weights: Table 13 (Yuna column); noise: Table 10; randomisation: Table 11. See docs/tracking.md.
+# Weights: Table 13 (Yuna column) + stance_slip; noise: Table 10; randomisation: Table 11. See docs/tracking.md.
+# Ours, not the paper's: the corrected references are re-stepped (`restep:`, docs/corrector.md "Re-stepping") and
+# the teacher pays stance_slip. Three seed pairs (docs/tracking.md, "Sessions 27-28"): joint MAE +27.4 % and yaw
+# rate +29.6 % over the paper's recipe on the same chain's references, foot slip −22.8 % (+22.4 % when a teacher
+# that falls behind keeps tracking, as on the live stream). yuna_locomotion_apex keeps the paper's setup.
 name: yuna_locomotion
 task: yuna_locomotion
 extends: _base.yaml               # library / retarget / correct / causal settings and profiles shared by all recipes
+restep:                          # rebuild the corrected references' legs with a tripod gait clock: planted stance feet
+  enabled: true
 track:
   robot: yuna
   references:
@@ -58,6 +64,7 @@ track:
     joint_torque_l2: -1.0e-5
     action_rate: -0.02
     action_smoothness: -0.05
+    stance_slip: {weight: -0.5}  # ours: the speed of every foot the re-stepped reference plants (the teachers skated)
   terminations:
     base_height: {threshold: 0.15}
     orientation: {threshold: 0.8}
