@@ -227,6 +227,18 @@ def test_stance_slip_counts_the_feet_the_reference_plants_touching_or_not():
     assert slip(e).tolist() == pytest.approx([0.5, 0.0])
 
 
+def test_swing_skim_counts_the_swinging_feet_near_the_floor():
+    e = _fake_env(k=4)                                                 # reference: every foot down
+    skim = T.REWARDS["swing_skim"]
+    e.s.points_vel_w[:] = 0.0
+    e.s.points_vel_w[:, 0] = torch.tensor([0.3, 0.4, 2.0])            # foot 0 moves 0.5 m/s (vertical ignored)
+    assert skim(e).tolist() == pytest.approx([0.0, 0.0])               # a planted foot is stance_slip's business
+    e.refs["contact"][:, 0] = False                                    # the reference swings it
+    assert skim(e).tolist() == pytest.approx([0.5, 0.5])               # its sole on the floor: the whole speed
+    e.s.points_w[1, 0, 2] += 0.10                                      # world 1 lifts it 10 cm: free
+    assert skim(e).tolist() == pytest.approx([0.5, 0.0], abs=1e-6)
+
+
 def test_adaptive_sampler_follows_failures():
     from xmorph.spec import load_robot
 

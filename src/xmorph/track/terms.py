@@ -291,6 +291,17 @@ def stance_slip(env) -> torch.Tensor:
 
 
 @reward
+def swing_skim(env, sigma: float = 0.025) -> torch.Tensor:
+    """Σ_feet (1 − c_ref) · exp(−(h/σ)²) · ‖v_xy‖ (m/s): the horizontal speed of each foot the reference swings
+    (its contact schedule off) while the foot is near the floor (h = its sole's height, m); give a negative
+    weight. ``stance_slip``'s other half: a foot skimming the floor at lift-off or touch-down costs, one that
+    lifts as it moves does not, and feet the reference plants pay nothing here (``near_ground_slip`` counts
+    them too, which taught the Yuna teachers to lift them). Table 13 has no such term."""
+    near = torch.exp(-(_sole_heights(env).clamp(min=0.0) / sigma).square())
+    return ((~env.ref("contact")).float() * near * _foot_speeds(env)).sum(-1)
+
+
+@reward
 def impact(env) -> torch.Tensor:
     """Σ_feet touchdown · v_z² (the foot's vertical speed just before touching down)."""
     k = env.num_feet
