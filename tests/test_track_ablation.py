@@ -191,6 +191,8 @@ def test_run_ablation_trains_pairs_compares_and_resumes(tmp_path, one_thread, ca
     assert main(["eval", "ablation", str(out), "--refs", str(held), "--ignore-termination", "root_drift", "--json"]) == 0
     live = json.loads(capsys.readouterr().out)                # the live protocol: a lagging teacher keeps tracking
     assert live["ignore_terminations"] == ["root_drift"] and "root_drift" not in live["fall_reasons"]
+    assert main(["eval", "ablation", str(out), "--ignore-termination", "root_drift"]) == 1     # needs --refs
+    assert "give --refs" in capsys.readouterr().err
     assert main(["eval", "ablation", str(out), "--clips"]) == 0
     printed = capsys.readouterr().out
     assert "per clip" in printed and compare["corrected"]["clips"][0]["clip"] in printed

@@ -147,6 +147,9 @@ def evaluate_ablation(folder: str | Path, refs=None, randomise: bool = False, wi
     stream) every pair is run on those first, under ``randomise``, ``window_s`` and ``ignore_terminations``
     (:mod:`xmorph.track.evaluate`). Returns :func:`pool_pairs`' result."""
     folder = Path(folder)
+    if refs is None and (randomise or window_s or ignore_terminations):
+        raise XMorphError(f"{folder}: --randomise, --window and --ignore-termination re-run the pairs: give --refs "
+                          f"too (e.g. --refs {folder / 'held_out_refs'}, the references the stage compared them on)")
     seeds = sorted(int(p.name[len("seed"):]) for p in folder.glob("seed*") if all(_finished(p, side) for side in SIDES))
     if not seeds:
         raise XMorphError(f"{folder}: no finished seed pair (seed<S>/uncorrected and seed<S>/corrected with "
