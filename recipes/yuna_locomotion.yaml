@@ -1,9 +1,10 @@
 # Yuna hexapod locomotion recipe. `track:` = tracking env + privileged PPO teacher (paper §3.4, App. D).
 # Weights: Table 13 (Yuna column) + stance_slip; noise: Table 10; randomisation: Table 11. See docs/tracking.md.
 # Ours, not the paper's: the corrected references are re-stepped (`restep:`, docs/corrector.md "Re-stepping") and
-# the teacher pays stance_slip. Three seed pairs (docs/tracking.md, "Sessions 27-28"): joint MAE +27.4 % and yaw
-# rate +29.6 % over the paper's recipe on the same chain's references, foot slip −22.8 % (+22.4 % when a teacher
-# that falls behind keeps tracking, as on the live stream). yuna_locomotion_apex keeps the paper's setup.
+# the teacher pays stance_slip. Four seed pairs (docs/tracking.md, "Sessions 27-28"; raw- vs corrected-trained on
+# the re-stepped held-out references): joint MAE +23.6 %, yaw rate +26.6 %, foot slip −36.7 %; when a teacher that
+# falls behind keeps tracking, as on the live stream: +32.9 / +41.4 / +14.2 %. yuna_locomotion_apex keeps the
+# paper's setup (+9.2 / +17.7 / +20.8 %, live +5.1 / +22.4 / +26.1 %).
 name: yuna_locomotion
 task: yuna_locomotion
 extends: _base.yaml               # library / retarget / correct / causal settings and profiles shared by all recipes
