@@ -1,0 +1,9 @@
+# Yuna locomotion whose teacher also pays swing_skim: the speed of each foot the re-stepped reference swings while
+# the foot is near the floor (stance_slip's other half; with stance_slip alone the swings skimmed the floor and
+# made about half the walks' foot slip). Measured on seeds 1-2 (docs/tracking.md, "Session 28"); not the default.
+name: yuna_locomotion_skim
+description: G1 human motion → Yuna locomotion, re-stepped references, stance_slip and swing_skim
+extends: yuna_locomotion.yaml
+track:
+  rewards:
+    swing_skim: {weight: -0.5, sigma: 0.025}
