@@ -164,6 +164,10 @@ def test_run_ablation_trains_pairs_compares_and_resumes(tmp_path, one_thread, ca
     cfg = load_track_config("recipes/go2_locomotion.yaml", overrides=TINY)
     ablation = AblationConfig(seeds=[4], iterations=2)
     out = tmp_path / "abl"
+    with pytest.raises(XMorphError, match="ablation.ignore_terminations: root_drfit"):   # before any training
+        run_ablation(cfg, clips, held, out, AblationConfig(seeds=[4], iterations=2, ignore_terminations=["root_drfit"]),
+                     progress=False, log=lambda *_: None)
+    assert not out.exists()
     pooled = run_ablation(cfg, clips, held, out, ablation, progress=False, log=lambda *_: None)
     for side in ("uncorrected", "corrected"):
         summary = json.loads((out / "seed4" / side / "summary.json").read_text())

@@ -360,7 +360,6 @@ class SimTracker:
         self.env = policy.make_env(self.cfg, [window], noise=False)
         self.base = self.env.base_env
         self.base.sampler = _FixedStarts(1)      # resets place the robot on frame 0 of the window: "now"
-        self.falls = self.cfg.terminations       # the ignored terms end nothing: the env no longer has them
         self.td = None
 
     def clip(self, poses: list[Pose]) -> MotionClip:
@@ -392,7 +391,7 @@ class SimTracker:
         td = self.env.step(self.td)
         fired = []
         if bool(td["next", "terminated"].any()):
-            fired = [t.label for t in self.falls if bool(T.TERMINATIONS[t.term](self.base, **t.params).any())]
+            fired = [t.label for t in self.cfg.terminations if bool(T.TERMINATIONS[t.term](self.base, **t.params).any())]
             if not torch.isfinite(self.base.s.q).all() or not torch.isfinite(self.base.s.root_pos).all():
                 fired.append("unstable")
         self.td = step_mdp(td)

@@ -109,7 +109,8 @@ def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path,
     Returns the pooled result (:func:`pool_pairs`), also written to ``out/ablation.json``.
     """
     out = Path(out)
-    kept_terminations(track_cfg.terminations, cfg.ignore_terminations)     # a misspelt name fails before training
+    kept_terminations(track_cfg.terminations, cfg.ignore_terminations,    # a misspelt name fails before training
+                      "ablation.ignore_terminations:")
     jobs = [(side_config(track_cfg, s, cfg.iterations), [str(p) for p in train_clips[side]],
              str(out / f"seed{s}" / side)) for s in cfg.seeds for side in SIDES if not _finished(out / f"seed{s}", side)]
 

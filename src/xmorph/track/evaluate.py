@@ -188,15 +188,16 @@ class Rollout:
     metrics: dict = field(default_factory=dict)
 
 
-def kept_terminations(terminations, ignore) -> list:
+def kept_terminations(terminations, ignore, source: str = "--ignore-termination") -> list:
     """The termination terms of ``terminations`` (a config's list) not named in ``ignore`` (term names). A name
-    that is not among them is an error, except ``root_drift`` (the live default, which some recipes lack)."""
-    names = {t.term for t in terminations}
-    unknown = set(ignore) - names - {"root_drift"}
+    that is not among them is an error naming ``source`` (where the names came from), except ``root_drift``
+    (the live default, which some recipes lack)."""
+    names, ignore = {t.term for t in terminations}, set(ignore)
+    unknown = ignore - names - {"root_drift"}
     if unknown:
-        raise XMorphError(f"--ignore-termination {', '.join(sorted(unknown))}: the recipe's terminations are "
+        raise XMorphError(f"{source} {', '.join(sorted(unknown))}: the recipe's terminations are "
                           f"{', '.join(sorted(names))}")
-    return [t for t in terminations if t.term not in set(ignore)]
+    return [t for t in terminations if t.term not in ignore]
 
 
 def eval_config(cfg, clips, randomise: bool, control_dt: float, ignore_terminations=()):

@@ -172,6 +172,11 @@ def _foot_speeds(env) -> torch.Tensor:
     return env.s.points_vel_w[:, :env.num_feet, :2].norm(dim=-1)
 
 
+def _near_floor(env, sigma: float) -> torch.Tensor:
+    """[N, K] exp(−(h/σ)²) of each foot's sole height h (m, clamped at 0): 1 on the floor, → 0 above σ."""
+    return torch.exp(-(_sole_heights(env).clamp(min=0.0) / sigma).square())
+
+
 def _kernel(err: torch.Tensor, sigma: float) -> torch.Tensor:
     return torch.exp(-err / (sigma * sigma))
 
@@ -276,8 +281,7 @@ def near_ground_slip(env, sigma: float = 0.025, speed_offset: float = 0.0) -> to
     (kernel-weighted) mean speed is ≤ c, so a foot planted still near the floor earns c and one gliding faster
     than c costs. recipes/go2_locomotion.yaml uses c = 0.1 at weight −0.5 with kp 40 / kd 1; with the authors' Go2
     gains, or on Yuna, c = 0 did not help (docs/tracking.md, "Reading foot slip")."""
-    near = torch.exp(-(_sole_heights(env).clamp(min=0.0) / sigma).square())
-    return (near * (_foot_speeds(env) - speed_offset)).sum(-1)
+    return (_near_floor(env, sigma) * (_foot_speeds(env) - speed_offset)).sum(-1)
 
 
 @reward
@@ -297,8 +301,7 @@ def swing_skim(env, sigma: float = 0.025) -> torch.Tensor:
     weight. ``stance_slip``'s other half: a foot skimming the floor at lift-off or touch-down costs, one that
     lifts as it moves does not, and feet the reference plants pay nothing here (``near_ground_slip`` counts
     them too, which taught the Yuna teachers to lift them). Table 13 has no such term."""
-    near = torch.exp(-(_sole_heights(env).clamp(min=0.0) / sigma).square())
-    return ((~env.ref("contact")).float() * near * _foot_speeds(env)).sum(-1)
+    return ((~env.ref("contact")).float() * _near_floor(env, sigma) * _foot_speeds(env)).sum(-1)
 
 
 @reward
