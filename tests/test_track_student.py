@@ -115,7 +115,7 @@ def test_export_torchscript_equals_library_model(runs, tmp_path):
 
 def test_eval_tracker_metrics_video_and_compare(runs, tmp_path, capsys):
     from xmorph.spec import load_robot
-    from xmorph.track.evaluate import TABLE2, compare_trackers, evaluate_tracker
+    from xmorph.track.evaluate import TABLE2, EvalProtocol, compare_trackers, evaluate_tracker
     from xmorph.track.reference import synthetic_clip
 
     spec = load_robot("go2")
@@ -132,7 +132,7 @@ def test_eval_tracker_metrics_video_and_compare(runs, tmp_path, capsys):
         assert row["fell"] or row["survived_s"] == pytest.approx(1.5, abs=0.03)
     assert r["pooled"]["clips"] == 2 and all(r["pooled"][k] >= 0 for k in TABLE2)
     assert (tmp_path / "bw.gif").stat().st_size > 0 and set(r["video"]["clips"]) == {"worst", "best"}
-    c = compare_trackers(run, run, refs, randomise=True)                         # same tracker: 0 % improvement
+    c = compare_trackers(run, run, refs, EvalProtocol(randomise=True))     # same tracker: 0 % improvement
     assert c["table"]["joint_mae"]["improvement_pct"] == pytest.approx(0.0, abs=1e-9)
     assert c["table"]["joint_mae"]["paper_improvement_pct"] == 17.4 and "goal_met" in c["table"]["foot_slip"]
     assert c["matched"]["frames"] == c["corrected"]["pooled"]["frames"], "the same tracker runs as long both times"
@@ -152,7 +152,7 @@ def test_eval_ignore_terminations_keeps_a_lagging_tracker_running(runs, tmp_path
     from xmorph.errors import SpecError, XMorphError
     from xmorph.motion.clip import MotionClip
     from xmorph.track.ablation import AblationConfig
-    from xmorph.track.evaluate import evaluate_tracker
+    from xmorph.track.evaluate import EvalProtocol, evaluate_tracker
     from xmorph.track.reference import synthetic_clip
 
     spec = load_robot("go2")
@@ -165,13 +165,13 @@ def test_eval_ignore_terminations_keeps_a_lagging_tracker_running(runs, tmp_path
     MotionClip.from_arrays(walk.joint_pos, root, walk.root_quat, robot="go2", joint_names=list(spec.joint_names),
                            fps=walk.fps, name="runaway").save(refs / "runaway.npz")
     upright = ("undesired_contact", "base_height", "orientation")  # the untrained student sags: only drift counts
-    lag = evaluate_tracker(runs["root"] / "student", refs, ignore_terminations=upright)["clips"][0]
+    lag = evaluate_tracker(runs["root"] / "student", refs, EvalProtocol(ignore_terminations=upright))["clips"][0]
     assert lag["fell"] and lag["fall_reasons"] == ["root_drift"] and lag["survived_s"] < 0.8
-    kept = evaluate_tracker(runs["root"] / "student", refs, ignore_terminations=upright + ("root_drift",))
+    kept = evaluate_tracker(runs["root"] / "student", refs, EvalProtocol(ignore_terminations=upright + ("root_drift",)))
     assert kept["ignore_terminations"] == [*upright, "root_drift"]
     assert not kept["clips"][0]["fell"] and kept["clips"][0]["survived_s"] == pytest.approx(1.5, abs=0.03)
     with pytest.raises(XMorphError, match="--ignore-termination root_drfit.*root_drift"):
-        evaluate_tracker(runs["root"] / "student", refs, ignore_terminations=("root_drfit",))
+        evaluate_tracker(runs["root"] / "student", refs, EvalProtocol(ignore_terminations=("root_drfit",)))
     with pytest.raises(SpecError, match="ablation.ignore_terminations"):
         AblationConfig.from_mapping({"ignore_terminations": "root_drift"}, "r.yaml")
 

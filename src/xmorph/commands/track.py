@@ -85,13 +85,14 @@ def _fmt(v, nd=3) -> str:
 
 def cmd_eval_tracker(args) -> int:
     from xmorph.metrics.tracking import TRACKING_UNITS
-    from xmorph.track.evaluate import TABLE2, TABLE2_NAMES, compare_trackers, evaluate_tracker
+    from xmorph.track.evaluate import TABLE2, TABLE2_NAMES, EvalProtocol, compare_trackers, evaluate_tracker
 
     if bool(args.policy) == bool(args.compare):
         raise XMorphError("give --policy RUN (one tracker) or --compare RUN_UNCORRECTED RUN_CORRECTED")
-    common = dict(randomise=args.randomise, seed=args.seed, skip_start_s=args.skip_start, skip_end_s=args.skip_end,
-                  window_s=args.window, ignore_terminations=tuple(args.ignore_termination),
-                  recipe=args.recipe, profile=args.profile)
+    protocol = EvalProtocol(randomise=args.randomise, window_s=args.window,
+                            ignore_terminations=tuple(args.ignore_termination), seed=args.seed,
+                            skip_start_s=args.skip_start, skip_end_s=args.skip_end)
+    common = dict(protocol=protocol, recipe=args.recipe, profile=args.profile)
     if args.compare:
         result = compare_trackers(args.compare[0], args.compare[1], args.refs, **common)
         near = [result[side]["pooled"]["near_ground_share"] for side in ("uncorrected", "corrected")]
@@ -190,10 +191,10 @@ def add_eval_tracker(eval_subparsers) -> None:
 def cmd_eval_ablation(args) -> int:
     from xmorph.metrics.tracking import TRACKING_UNITS
     from xmorph.track.ablation import evaluate_ablation
-    from xmorph.track.evaluate import TABLE2, TABLE2_NAMES
+    from xmorph.track.evaluate import TABLE2, TABLE2_NAMES, EvalProtocol
 
-    result = evaluate_ablation(args.folder, args.refs, randomise=args.randomise, window_s=args.window,
-                               ignore_terminations=tuple(args.ignore_termination))
+    result = evaluate_ablation(args.folder, args.refs, EvalProtocol(
+        randomise=args.randomise, window_s=args.window, ignore_terminations=tuple(args.ignore_termination)))
     near = result["feet"]["near_ground_share"]
     table = Table(title=f"Reference ablation, {result['robot']}, seeds {result['seeds']}, {result['refs']}"
                         f"{_ignoring(args)}: falls "

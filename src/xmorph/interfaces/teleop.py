@@ -351,12 +351,12 @@ class SimTracker:
 
     def __init__(self, policy, poses: list[Pose], ignore_terminations=("root_drift",)):
         from xmorph.spec import load_robot
-        from xmorph.track.evaluate import _FixedStarts, eval_config
+        from xmorph.track.evaluate import EvalProtocol, _FixedStarts, eval_config
 
         self.policy, self.spec = policy, load_robot(policy.cfg.robot)
         self.dt = self.spec.sim_dt * self.spec.decimation
         window = self.clip(poses)
-        self.cfg = eval_config(policy.cfg, [window], False, self.dt, ignore_terminations)
+        self.cfg = eval_config(policy.cfg, [window], self.dt, EvalProtocol(ignore_terminations=ignore_terminations))
         self.env = policy.make_env(self.cfg, [window], noise=False)
         self.base = self.env.base_env
         self.base.sampler = _FixedStarts(1)      # resets place the robot on frame 0 of the window: "now"

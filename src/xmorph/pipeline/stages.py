@@ -219,7 +219,7 @@ def run_track_student(ctx: StageContext) -> dict:
 def run_evaluate_tracker(ctx: StageContext) -> dict:
     """Table 2 tracking metrics of the student on the held-out corrected references, randomisation off (and
     on, ``metrics.randomised``); ``tracked.mp4``: its worst | best held-out clip with the reference as a ghost."""
-    from xmorph.track.evaluate import evaluate_tracker
+    from xmorph.track.evaluate import EvalProtocol, evaluate_tracker
 
     held = _held_out(ctx)
     refs = ctx.out / "held_out_refs"
@@ -227,7 +227,7 @@ def run_evaluate_tracker(ctx: StageContext) -> dict:
     off = evaluate_tracker(ctx.inputs["track_student"], refs=refs, video=ctx.out / "tracked.mp4")
     figures = {"held_out_clips": held, "tracking": off.get("pooled", off), "video": "tracked.mp4"}
     if ctx.config("metrics").randomised:
-        on = evaluate_tracker(ctx.inputs["track_student"], refs=refs, randomise=True)
+        on = evaluate_tracker(ctx.inputs["track_student"], refs=refs, protocol=EvalProtocol(randomise=True))
         figures["tracking_randomised"] = on.get("pooled", on)
     return figures
 

@@ -25,7 +25,7 @@ from pathlib import Path
 from xmorph.errors import SpecError, XMorphError
 from xmorph.spec.config import apply_mapping
 from xmorph.spec.yaml_io import write_text_atomic
-from xmorph.track.evaluate import TABLE2, compare_trackers, improvement_rows, kept_terminations
+from xmorph.track.evaluate import TABLE2, WHOLE_CLIPS, EvalProtocol, compare_trackers, improvement_rows, kept_terminations
 
 SIDES = ("uncorrected", "corrected")
 SUMMARY = "summary.json"     # in a teacher's folder once it finished its iterations
@@ -65,6 +65,12 @@ class AblationConfig:
                             "e.g. ablation: {seeds: [1, 2, 3], iterations: 600, workers: 2}")
         return self
 
+    @property
+    def protocol(self) -> EvalProtocol:
+        """How the stage compares each pair (whole clips or windows, randomisation, terms ending nothing)."""
+        return EvalProtocol(randomise=self.randomise, window_s=self.window_s,
+                            ignore_terminations=tuple(self.ignore_terminations))
+
 
 def side_config(track_cfg, seed: int, iterations: int):
     """``track_cfg`` with PPO seed ``seed``, ``iterations`` iterations (0: unchanged) and no wall-time limit."""
@@ -91,10 +97,9 @@ def _finished(pair: Path, side: str) -> bool:
     return (pair / side / SUMMARY).is_file()
 
 
-def _compare(pair: Path, refs, randomise: bool, window_s: float, ignore_terminations) -> dict:
+def _compare(pair: Path, refs, protocol: EvalProtocol) -> dict:
     """:func:`compare_trackers` of the seed pair in folder ``pair`` on ``refs``."""
-    return compare_trackers(pair / "uncorrected", pair / "corrected", refs, randomise=randomise, window_s=window_s,
-                            ignore_terminations=tuple(ignore_terminations))
+    return compare_trackers(pair / "uncorrected", pair / "corrected", refs, protocol)
 
 
 def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path, out: Path, cfg: AblationConfig,
@@ -118,7 +123,7 @@ def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path,
         for s in cfg.seeds:
             pair = out / f"seed{s}"
             if all(_finished(pair, side) for side in SIDES) and not (pair / COMPARE).is_file():
-                result = _compare(pair, held_refs, cfg.randomise, cfg.window_s, cfg.ignore_terminations)
+                result = _compare(pair, held_refs, cfg.protocol)
                 write_text_atomic(pair / COMPARE, json.dumps(result, indent=1, default=float))
                 log(f"ablation: seed {s} compared ({pair / COMPARE})")
 
@@ -140,15 +145,13 @@ def run_ablation(track_cfg, train_clips: dict[str, list[Path]], held_refs: Path,
     return pooled
 
 
-def evaluate_ablation(folder: str | Path, refs=None, randomise: bool = False, window_s: float = 0.0,
-                      ignore_terminations=()) -> dict:
+def evaluate_ablation(folder: str | Path, refs=None, protocol: EvalProtocol = WHOLE_CLIPS) -> dict:
     """Pool the finished seed pairs of an ablation folder (``OUT/ablation-<hash>``).
 
     Without ``refs`` from their ``compare.json``; with ``refs`` (e.g. the raw held-out references: another
-    stream) every pair is run on those first, under ``randomise``, ``window_s`` and ``ignore_terminations``
-    (:mod:`xmorph.track.evaluate`). Returns :func:`pool_pairs`' result."""
+    stream) every pair is run on those first, under ``protocol``. Returns :func:`pool_pairs`' result."""
     folder = Path(folder)
-    if refs is None and (randomise or window_s or ignore_terminations):
+    if refs is None and protocol != WHOLE_CLIPS:
         raise XMorphError(f"{folder}: --randomise, --window and --ignore-termination re-run the pairs: give --refs "
                           f"too (e.g. --refs {folder / 'held_out_refs'}, the references the stage compared them on)")
     seeds = sorted(int(p.name[len("seed"):]) for p in folder.glob("seed*") if all(_finished(p, side) for side in SIDES))
@@ -163,7 +166,7 @@ def evaluate_ablation(folder: str | Path, refs=None, randomise: bool = False, wi
                 raise XMorphError(f"{pair}: no {COMPARE} yet — give --refs, or let the ablation stage finish")
             pairs[s] = json.loads((pair / COMPARE).read_text())
         else:
-            pairs[s] = _compare(pair, refs, randomise, window_s, ignore_terminations)
+            pairs[s] = _compare(pair, refs, protocol)
     return pool_pairs(pairs)
 
 
@@ -197,7 +200,7 @@ def pool_pairs(pairs: dict) -> dict:
     clips = sum(p[SIDES[0]]["pooled"]["clips"] for p in pairs.values())
     rows = clip_rows(pairs)
     return {"robot": first["robot"], "refs": first["refs"], "randomise": first["randomise"],
-            "ignore_terminations": first.get("ignore_terminations", []),
+            "window_s": first.get("window_s", 0.0), "ignore_terminations": first.get("ignore_terminations", []),
             "seeds": [int(s) for s in pairs], "table": table, "falls": falls, "fall_reasons": fall_reasons(rows),
             "episodes": clips, "feet": feet, **matched, "clips": rows}
 

@@ -11,6 +11,7 @@ is at least half as long), each its own episode (``clip@start_s``): long clips b
 episodes", and a fall ends only its window. ``ignore_terminations`` names termination terms that end no
 episode here: ``root_drift`` as in the live sim2sim (:mod:`xmorph.interfaces.teleop`, the paper's Table 2
 protocol), so a tracker that falls behind its reference is scored over the whole clip instead of leaving it.
+These settings, with the seed and the seconds left unscored, are an :class:`EvalProtocol`.
 
 Policies: a student run (``--stage student``) or a teacher run; both checkpoints hold the config they were
 trained with (older teacher checkpoints only their recipe's path: give ``recipe`` and ``profile``). A teacher
@@ -177,6 +178,35 @@ class _FixedStarts:
 
 
 # ----------------------------------------------------------------------------------------- rollouts
+@dataclass(frozen=True)
+class EvalProtocol:
+    """How trackers are run and scored (see the module docstring): domain randomisation and observation noise
+    on or off, episodes of ``window_s`` seconds (0: whole clips), the termination terms that end no episode
+    (``("root_drift",)``: the live protocol), the randomiser's seed, and the seconds of each clip left unscored
+    at its start and end. The default is the ablation stage's: whole clips, every term ends an episode."""
+
+    randomise: bool = False
+    window_s: float = 0.0
+    ignore_terminations: tuple[str, ...] = ()
+    seed: int = 0
+    skip_start_s: float = 0.0
+    skip_end_s: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "ignore_terminations", tuple(self.ignore_terminations))
+        if self.window_s < 0 or self.skip_start_s < 0 or self.skip_end_s < 0:
+            raise XMorphError(f"window {self.window_s} s, skip {self.skip_start_s} / {self.skip_end_s} s: "
+                              "none may be negative")
+
+    def record(self) -> dict:
+        """The settings every result carries (JSON)."""
+        return {"randomise": self.randomise, "window_s": self.window_s,
+                "ignore_terminations": list(self.ignore_terminations)}
+
+
+WHOLE_CLIPS = EvalProtocol()     # the default: whole clips, randomisation off, every termination ends an episode
+
+
 @dataclass
 class Rollout:
     name: str
@@ -200,27 +230,29 @@ def kept_terminations(terminations, ignore, source: str = "--ignore-termination"
     return [t for t in terminations if t.term not in ignore]
 
 
-def eval_config(cfg, clips, randomise: bool, control_dt: float, ignore_terminations=()):
+def eval_config(cfg, clips, control_dt: float, protocol: EvalProtocol):
+    """The track config ``cfg`` set up to run ``clips`` once each under ``protocol``: one world per clip, no
+    start or observation noise, episodes as long as the longest clip, randomisation only if asked for."""
     cfg = copy.deepcopy(cfg)
-    cfg.terminations = kept_terminations(cfg.terminations, ignore_terminations)
+    cfg.terminations = kept_terminations(cfg.terminations, protocol.ignore_terminations)
     cfg.env.init_noise = {k: 0.0 for k in cfg.env.init_noise}
     cfg.env.observation_noise = False
     cfg.env.num_envs = len(clips)
     longest = max(c.duration for c in clips)
     cfg.env.episode_s = longest + 10 * control_dt
-    if not randomise:
+    if not protocol.randomise:
         cfg.randomisation = {}
     return cfg
 
 
-def rollout(policy: Policy, clips: list[MotionClip], randomise: bool = False, seed: int = 0,
-            ignore_terminations=()) -> list[Rollout]:
-    """Run ``policy`` on every clip (one world each, in parallel); see the module docstring."""
+def rollout(policy: Policy, clips: list[MotionClip], protocol: EvalProtocol = WHOLE_CLIPS) -> list[Rollout]:
+    """Run ``policy`` on every clip (one world each, in parallel) under ``protocol`` (its windows aside:
+    :func:`windows` cuts the clips beforehand); see the module docstring."""
     from xmorph.spec import load_robot
 
     spec = load_robot(policy.cfg.robot)
-    cfg = eval_config(policy.cfg, clips, randomise, spec.sim_dt * spec.decimation, ignore_terminations)
-    env = policy.make_env(cfg, clips, noise=randomise, seed=seed)
+    cfg = eval_config(policy.cfg, clips, spec.sim_dt * spec.decimation, protocol)
+    env = policy.make_env(cfg, clips, noise=protocol.randomise, seed=protocol.seed)
     base = env.base_env
     if policy.kind == "teacher":
         from xmorph.track.student import _load_teacher_mean, teacher_checkpoint
@@ -332,33 +364,28 @@ def windows(clips: list[MotionClip], window_s: float) -> list[MotionClip]:
     return out
 
 
-def _policy_rollouts(run, refs, randomise: bool, recipe, profile, seed: int, window_s: float, ignore_terminations):
-    """(policy, spec, refs description, rollouts) of the tracker ``run`` on ``refs``."""
+def _policy_rollouts(run, refs, protocol: EvalProtocol, recipe, profile):
+    """(policy, spec, refs description, rollouts) of the tracker ``run`` on ``refs`` under ``protocol``."""
     from xmorph.spec import load_robot
 
     policy = load_policy(run, recipe, profile)
     spec = load_robot(policy.cfg.robot)
     clips, source = load_refs(refs, policy.cfg, spec)
-    if window_s > 0:
-        clips = windows(clips, window_s)
-    return policy, spec, source, rollout(policy, clips, randomise, seed, ignore_terminations)
+    if protocol.window_s > 0:
+        clips = windows(clips, protocol.window_s)
+    return policy, spec, source, rollout(policy, clips, protocol)
 
 
-def _result(run, policy, spec, source: str, randomise: bool, window_s: float, ignore_terminations,
-            scored: dict) -> dict:
-    return {"policy": str(run), "kind": policy.kind, "robot": spec.name, "refs": source, "randomise": randomise,
-            "prior": 0.0, "window_s": window_s, "ignore_terminations": list(ignore_terminations), **scored}
+def _scored(run, policy, spec, source: str, protocol: EvalProtocol, rollouts: list[Rollout]) -> dict:
+    return {"policy": str(run), "kind": policy.kind, "robot": spec.name, "refs": source, "prior": 0.0,
+            **protocol.record(), **score(rollouts, spec, protocol.skip_start_s, protocol.skip_end_s)}
 
 
-def evaluate_tracker(run, refs=None, randomise: bool = False, recipe=None, profile=None, seed: int = 0,
-                     skip_start_s: float = 0.0, skip_end_s: float = 0.0, video: str | Path | None = None,
-                     video_size: tuple[int, int] = (320, 240), window_s: float = 0.0,
-                     ignore_terminations=()) -> dict:
-    """Table 2 metrics of the tracker ``run`` on ``refs`` (see the module docstring)."""
-    policy, spec, source, ros = _policy_rollouts(run, refs, randomise, recipe, profile, seed, window_s,
-                                                 ignore_terminations)
-    result = _result(run, policy, spec, source, randomise, window_s, ignore_terminations,
-                     score(ros, spec, skip_start_s, skip_end_s))
+def evaluate_tracker(run, refs=None, protocol: EvalProtocol = WHOLE_CLIPS, recipe=None, profile=None,
+                     video: str | Path | None = None, video_size: tuple[int, int] = (320, 240)) -> dict:
+    """Table 2 metrics of the tracker ``run`` on ``refs`` under ``protocol`` (see the module docstring)."""
+    policy, spec, source, ros = _policy_rollouts(run, refs, protocol, recipe, profile)
+    result = _scored(run, policy, spec, source, protocol, ros)
     if video:
         result["video"] = write_best_worst(ros, video, size=video_size)
     return result
@@ -435,23 +462,21 @@ def improvement_rows(a: dict, b: dict) -> dict:
     return rows
 
 
-def compare_trackers(run_a, run_b, refs=None, randomise: bool = False, seed: int = 0, skip_start_s: float = 0.0,
-                     skip_end_s: float = 0.0, recipe=None, profile=None, window_s: float = 0.0,
-                     ignore_terminations=()) -> dict:
-    """Paper Table 2 layout: tracker A (uncorrected references) vs B (corrected), same reference stream.
+def compare_trackers(run_a, run_b, refs=None, protocol: EvalProtocol = WHOLE_CLIPS, recipe=None,
+                     profile=None) -> dict:
+    """Paper Table 2 layout: tracker A (uncorrected references) vs B (corrected), same reference stream and
+    ``protocol``.
 
     ``table``: :func:`improvement_rows` over all the frames each tracker ran. ``matched``: the same over the
     frames both ran (:func:`common_frames`) — on clips where one tracker falls early, the other's metrics
     otherwise also cover the part the first never reached."""
-    protocol = (recipe, profile, seed, window_s, ignore_terminations)
-    pa, spec, source, ra = _policy_rollouts(run_a, refs, randomise, *protocol)
-    pb, spec_b, _, rb = _policy_rollouts(run_b, refs, randomise, *protocol)
+    pa, spec, source, ra = _policy_rollouts(run_a, refs, protocol, recipe, profile)
+    pb, spec_b, _, rb = _policy_rollouts(run_b, refs, protocol, recipe, profile)
     if spec.name != spec_b.name:
         raise XMorphError(f"--compare: {run_a} tracks {spec.name}, {run_b} {spec_b.name}")
-    a, b = (_result(run, p, spec, source, randomise, window_s, ignore_terminations,
-                    score(r, spec, skip_start_s, skip_end_s)) for run, p, r in ((run_a, pa, ra), (run_b, pb, rb)))
-    ca, cb = (score(r, spec, skip_start_s, skip_end_s)["pooled"] for r in common_frames(ra, rb))
+    a, b = (_scored(run, p, spec, source, protocol, r) for run, p, r in ((run_a, pa, ra), (run_b, pb, rb)))
+    ca, cb = (score(r, spec, protocol.skip_start_s, protocol.skip_end_s)["pooled"] for r in common_frames(ra, rb))
     return {"uncorrected": a, "corrected": b, "table": improvement_rows(a["pooled"], b["pooled"]),
             "matched": {"table": improvement_rows(ca, cb), "frames": ca["frames"]}, "robot": spec.name,
-            "refs": source, "randomise": randomise, "ignore_terminations": list(ignore_terminations),
+            "refs": source, **protocol.record(),
             "falls": {"uncorrected": a["pooled"]["falls"], "corrected": b["pooled"]["falls"]}}
