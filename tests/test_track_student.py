@@ -172,6 +172,8 @@ def test_eval_ignore_terminations_keeps_a_lagging_tracker_running(runs, tmp_path
     assert not kept["clips"][0]["fell"] and kept["clips"][0]["survived_s"] == pytest.approx(1.5, abs=0.03)
     with pytest.raises(XMorphError, match="--ignore-termination root_drfit.*root_drift"):
         evaluate_tracker(runs["root"] / "student", refs, EvalProtocol(ignore_terminations=("root_drfit",)))
+    with pytest.raises(XMorphError, match="negative"):
+        EvalProtocol(window_s=-2.0)
     with pytest.raises(SpecError, match="ablation.ignore_terminations"):
         AblationConfig.from_mapping({"ignore_terminations": "root_drift"}, "r.yaml")
 
