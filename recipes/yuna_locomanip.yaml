@@ -1,5 +1,5 @@
 # yuna loco-manipulation: the yuna locomotion recipe with the loco-manipulation retargeting spec
-# (paper Table 5). The tracker settings are shared, re-stepping and stance_slip included (not measured on this
+# (paper Table 5). The tracker settings are shared, re-stepping, stance_slip and swing_skim included (not measured on this
 # task: a leg the reference holds up keeps its joints); override any section here.
 name: yuna_locomanip
 extends: yuna_locomotion.yaml

@@ -1,10 +1,10 @@
 # Yuna hexapod locomotion recipe. `track:` = tracking env + privileged PPO teacher (paper §3.4, App. D).
 # Weights: Table 13 (Yuna column) + stance_slip; noise: Table 10; randomisation: Table 11. See docs/tracking.md.
 # Ours, not the paper's: the corrected references are re-stepped (`restep:`, docs/corrector.md "Re-stepping") and
-# the teacher pays stance_slip. Four seed pairs (docs/tracking.md, "Sessions 27-28"; raw- vs corrected-trained on
-# the re-stepped held-out references): joint MAE +23.6 %, yaw rate +26.6 %, foot slip −36.7 %; when a teacher that
-# falls behind keeps tracking, as on the live stream: +32.9 / +41.4 / +14.2 %. yuna_locomotion_apex keeps the
-# paper's setup (+9.2 / +17.7 / +20.8 %, live +5.1 / +22.4 / +26.1 %).
+# the teacher pays stance_slip and swing_skim. Four seed pairs (docs/tracking.md, "Sessions 28-29"; raw- vs
+# corrected-trained on the re-stepped held-out references): joint MAE +18.5 %, yaw rate +28.2 %, foot slip +14.1 %;
+# when a teacher that falls behind keeps tracking, as on the live stream: +26.5 / +41.2 / +41.4 %.
+# yuna_locomotion_apex keeps the paper's setup (+9.2 / +17.7 / +20.8 %, live +5.1 / +22.4 / +26.1 %).
 name: yuna_locomotion
 task: yuna_locomotion
 extends: _base.yaml               # library / retarget / correct / causal settings and profiles shared by all recipes
@@ -66,6 +66,7 @@ track:
     action_rate: -0.02
     action_smoothness: -0.05
     stance_slip: {weight: -0.5}  # ours: the speed of every foot the re-stepped reference plants (the teachers skated)
+    swing_skim: {weight: -0.5, sigma: 0.025}  # ours: the speed of every foot it swings that skims the floor
   terminations:
     base_height: {threshold: 0.15}
     orientation: {threshold: 0.8}

@@ -1,4 +1,4 @@
-# Yuna locomotion with the authors' tracker settings: Table 13's rewards alone (no stance_slip) on corrected
+# Yuna locomotion with the authors' tracker settings: Table 13's rewards alone (no stance_slip or swing_skim) on corrected
 # references that are not re-stepped (`restep:` off). Sessions 17-25 measured the ablation with these
 # (docs/tracking.md, "Session 25": four seed pairs, joint MAE +9.2 %, yaw rate +17.7 %, foot slip +20.8 %; most
 # walks end by root_drift, and the corrected walks glide: 8-18 % of their foot-frames planted).
@@ -10,3 +10,4 @@ restep:
 track:
   rewards:
     stance_slip: 0.0
+    swing_skim: 0.0
