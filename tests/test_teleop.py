@@ -177,6 +177,32 @@ def test_teleop_replays_a_clip_over_zmq_in_real_time(artifacts):
     assert events[0] == "start" and events[-1] == "stop" and "stand" in events   # the clip's end: hold, stand, stop
 
 
+def test_sim_tracker_on_a_clips_windows_is_the_offline_rollout(artifacts):
+    """The live world fed a clip one WINDOW at a time (as the loop does) moves exactly as `xmorph eval tracker`'s
+    rollout on the whole clip: the reference window gives the student the same observations."""
+    from xmorph.interfaces.teleop import Pose, SimTracker, load_student_policy
+    from xmorph.motion.synth import synthesize
+    from xmorph.track.evaluate import EvalProtocol, rollout
+
+    policy = load_student_policy(artifacts["student"])
+    clip = synthesize(load_robot("go2"), "walk", seconds=1.5, seed=1, fps=1 / DT).clip
+    offline = rollout(policy, [clip], EvalProtocol(ignore_terminations=("root_drift",)))[0].executed
+    poses = [Pose(*(x[i].double().numpy() for x in (clip.joint_pos, clip.root_pos, clip.root_quat)))
+             for i in range(len(clip))]
+    live = SimTracker(policy, poses[:WINDOW])
+    live.place(live.library(poses[:WINDOW]))
+    states = [live.state()]
+    for t in range(min(len(clip) - WINDOW, len(offline) - 1)):
+        fell = live.step(live.act(), live.library(poses[t:t + WINDOW]))
+        states.append(live.state())
+        if fell:
+            break
+    n = len(states)
+    assert n > 10
+    np.testing.assert_allclose(np.stack([s.q for s in states]), offline.joint_pos[:n].double().numpy(), atol=1e-6)
+    np.testing.assert_allclose(np.stack([s.pos for s in states]), offline.root_pos[:n].double().numpy(), atol=1e-6)
+
+
 def test_teleop_command_survives_a_stalling_source(artifacts, capsys, tmp_path):
     from xmorph.cli import main
     from xmorph.motion.clip import MotionClip
