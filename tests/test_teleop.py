@@ -162,6 +162,7 @@ def test_teleop_replays_a_clip_over_zmq_in_real_time(artifacts):
     # it sleeps to the 50 Hz control rate, never runs ahead of it, and a slower loop (a loaded machine) says so
     assert result["loop_hz"] <= 50.0 * 1.1
     assert result["loop_hz"] >= 50.0 * 0.9 or result["overruns"] > 0
+    assert result["realtime_factor"] == pytest.approx(result["loop_hz"] * DT)
     assert result["ticks"] == len(result["clips"][0]) == len(result["clips"][1])
     lat = result["latency"]
     assert all(lat[k]["n"] > 0 and lat[k]["p99_ms"] >= lat[k]["p50_ms"] > 0 for k in lat)

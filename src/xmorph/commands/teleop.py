@@ -30,6 +30,8 @@ def latency_table(result: dict) -> Table:
         table.add_row(STAGE_NAMES[k], _fmt(r["mean_ms"]), _fmt(r["p50_ms"]), _fmt(r["p99_ms"]), str(r["n"]))
     table.add_row("Control loop rate", f"{_fmt(result['loop_hz'], 1)} Hz", "", "",
                   f"goal {1 / result['control_dt_s']:.0f} Hz")
+    table.add_row("Real-time factor", _fmt(result["realtime_factor"], 2), "", "",
+                  "simulated s per wall s")
     table.add_row("Effective reference rate", f"{_fmt(result['reference_hz'], 1)} Hz", "", "",
                   f"source {result['source_fps']:.0f} Hz")
     table.add_row("Reference playback delay", f"{result['delay_ms']:.0f} ms", "", "", "")

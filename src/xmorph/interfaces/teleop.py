@@ -33,7 +33,9 @@ falls — each without its first ``skip_start_s`` (startup buffer) and last ``sk
 A fall is any of the recipe's termination terms except ``ignore_terminations`` (default ``root_drift``:
 the reference root is integrated from predicted velocities and drifts from the robot's by design; the
 student does not observe it); after a fall the robot is placed back on the current reference.
-The latency table uses the same steps.
+The latency table uses the same steps. The reference plays on the wall clock and the robot moves ``dt`` per
+control step, so a loop slower than the control rate (a loaded host) lets the reference run ahead of the robot:
+``realtime_factor`` (simulated seconds per wall second) says how far, with a warning below ``REAL_TIME``.
 """
 
 from __future__ import annotations
@@ -56,6 +58,7 @@ from xmorph.interfaces.zmq_io import SOURCE_TOPIC, Publisher, Subscriber, replay
 from xmorph.motion.clip import MotionClip
 
 log = logging.getLogger("xmorph.teleop")
+REAL_TIME = 0.95     # a loop slower than this share of the control rate is reported (simulated s per wall s)
 STAGES = ("receive_decode", "causal_retargeter", "reference_assembly", "policy", "physics_step", "total")
 STAGE_NAMES = {"receive_decode": "Receive/decode (ZMQ)", "causal_retargeter": "Causal retargeting student",
                "reference_assembly": "Reference assembly", "policy": "Student policy",
@@ -586,11 +589,17 @@ def _summarise(rec: _Log, falls, counts, player, tracker, retargeter, cfg, delay
     executed, reference = tracker.clip(rec.executed), tracker.clip(rec.reference)
     refs = counts["received"] - counts["malformed"] - counts["dropped"]
     streamed = counts["last_arrival"] - counts["first_arrival"]
+    realtime = ticks * dt / wall if wall else None
+    if realtime is not None and realtime < REAL_TIME:
+        log.warning("the loop ran at %.1f Hz, %.0f %% of real time: the reference, played on the wall clock, ran "
+                    "%.2f× faster than the simulated robot, so the tracking metrics also measure this host's speed",
+                    ticks / wall, 100 * realtime, 1 / realtime)
     return {
         "robot": spec.name, "control_dt_s": dt, "source_fps": retargeter.fps,
         "delay_ms": 1000 * delay, "buffers_s": {"startup": cfg.skip_start_s, "shutdown": cfg.skip_end_s},
         "hold_s": cfg.hold_s, "blend_s": cfg.blend_s, "ignore_terminations": list(cfg.ignore_terminations),
-        "ticks": ticks, "wall_s": wall, "loop_hz": ticks / wall if wall else None, "overruns": counts["overruns"],
+        "ticks": ticks, "wall_s": wall, "loop_hz": ticks / wall if wall else None, "realtime_factor": realtime,
+        "overruns": counts["overruns"],
         "reference_hz": (refs - 1) / streamed if streamed > 0 else None, "streamed_s": streamed,
         "frames_received": counts["received"], "malformed": counts["malformed"], "dropped": counts["dropped"],
         "stream_faults": dict(retargeter.faults), "steps": modes,
