@@ -64,9 +64,12 @@ def test_unknown_profile_is_a_spec_error():
 def _multiprocess_run(tmp_path, start_method):
     from xmorph.track.ppo import train_teacher
 
-    tiny = {**TINY, "ppo": {**TINY["ppo"], "collectors": 2, "start_method": start_method}}
+    tiny = {**TINY, "ppo": {**TINY["ppo"], "collectors": 2, "start_method": start_method},
+            "prior": {"schedule": "linear", "start": 1.0, "hold": 0, "iterations": 2}}
     r = train_teacher(load_track_config("recipes/go2_locomotion.yaml", overrides=tiny), tmp_path, iterations=2, progress=False)
     assert r["iterations"] == 2 and r["last"]["frames"] == 8 * 6       # 2 workers × 4 worlds × 6 steps
+    rows = [json.loads(x) for x in (tmp_path / "history.jsonl").read_text().splitlines()]
+    assert [row["prior"] for row in rows] == [1.0, 0.5]     # the workers' λ, not the idle main-process env's
 
 
 def test_ppo_multiprocess_collectors_fork(tmp_path):

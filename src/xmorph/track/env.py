@@ -289,12 +289,16 @@ class TrackingEnv(EnvBase):
         """APEX λ: the recipe schedule at PPO iteration ``steps_done // ppo.steps_per_env``, unless overridden
         (``prior_override = 0.0`` for evaluation / deployment). Counted by the env itself, so worker processes of
         a multi-process collector follow the same schedule, and saved in checkpoints (``steps_done``)."""
+        return self.prior_at(self.steps_done // self.cfg.ppo.steps_per_env)
+
+    def prior_at(self, iteration: int) -> float:
+        """λ during PPO iteration ``iteration`` (0-based), or ``prior_override``: what the worlds of every worker
+        process step with then, whichever env asks (a multi-process collector's own env never steps)."""
         from xmorph.track.config import prior_scale
 
         if self.prior_override is not None:
             return float(self.prior_override)
-        steps = self.cfg.ppo.steps_per_env
-        return prior_scale(self.cfg.prior, self.steps_done // steps, steps)
+        return prior_scale(self.cfg.prior, iteration, self.cfg.ppo.steps_per_env)
 
     def servo_params(self) -> tuple[np.ndarray, np.ndarray]:
         """The per-world ``actuator_gainprm``, ``actuator_biasprm`` [N, nu, 10] (expanded on first use)."""

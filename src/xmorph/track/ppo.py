@@ -250,7 +250,7 @@ def _stats(data, it, env, elapsed, losses) -> dict:
             "reward_per_step": float(nxt["reward"].mean()), "episode_return": ep_ret, "episode_len": ep_len,
             "survival": 1.0 - (int(term.sum()) / n_done if n_done else 0.0),
             "joint_err_deg": float(nxt["joint_err"].mean()) * 180 / math.pi, "vel_err": float(nxt["vel_err"].mean()),
-            "prior": base.prior_scale, "loss_objective": float(losses["loss_objective"].detach()),
+            "prior": base.prior_at(it - 1), "loss_objective": float(losses["loss_objective"].detach()),
             "loss_critic": float(losses["loss_critic"].detach()),
             "entropy": float(losses.get("entropy", torch.tensor(0.0)).detach())}
 
