@@ -8,6 +8,7 @@ import math
 import pytest
 import torch
 
+from conftest import load_benchmark
 from xmorph.errors import XMorphError
 from xmorph.motion.clip import MotionClip
 from xmorph.motion.rotations import quat_from_euler_zyx
@@ -74,9 +75,7 @@ def test_swing_ratio(task):
 def test_benchmark_reports_ee_per_clip(tmp_path, capsys):
     """benchmarks/retarget_quality.py on a 2-step go2_locomanip run: pooled and per-clip EE correlations, one row
     per --ee-in clip, each the library function on that clip alone."""
-    import importlib.util
     import json
-    from pathlib import Path
 
     from retarget_helpers import clip_set, tiny_config
     from xmorph.retarget.infer import load_checkpoint, retarget_clips
@@ -89,10 +88,7 @@ def test_benchmark_reports_ee_per_clip(tmp_path, capsys):
     for i, clip in enumerate(clip_set(lm.source, count=2)):
         clip.name = f"clip{i}"
         clip.save(held / f"clip{i}.npz")
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "retarget_quality.py"
-    spec = importlib.util.spec_from_file_location("retarget_quality", path)
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = load_benchmark("retarget_quality")
     assert bench.main(["--checkpoint", str(tmp_path / "run"), "--in", str(held), "--ee-in", str(held), "--json"]) == 0
     ee = json.loads(capsys.readouterr().out)["ee_correlation"]
     assert sorted(ee["per_clip"]) == ["clip0", "clip1"] and set(ee["per_clip"]["clip0"]) == set(ee["pairs"])

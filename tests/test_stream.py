@@ -8,6 +8,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 
+from conftest import load_benchmark
 from xmorph.causal import build_student
 from xmorph.causal.config import ModelConfig
 from xmorph.causal.data import causal_source_features, synthetic_pairs
@@ -179,9 +180,7 @@ def test_zmq_pipeline_30hz_loses_nothing(toy):
 def test_causal_accuracy_benchmark_reports_root_height_and_feet(tmp_path, capsys):
     """benchmarks/causal_accuracy.py on a one-step G1 → Go2 run with a height channel: the root z RMSE is the
     runtime's published height against the reference's, and the feet are Table 1's metrics of both sides."""
-    import importlib.util
     import json
-    from pathlib import Path
 
     from xmorph.causal.config import CausalConfig
     from xmorph.causal.data import Pair, save_pairs
@@ -200,10 +199,7 @@ def test_causal_accuracy_benchmark_reports_root_height_and_feet(tmp_path, capsys
                                                "val_fraction": 0.5}})
     train_causal(pairs, tmp_path / "run", cfg, np.asarray(go2.joint_limits), task="go2_locomotion")
     save_pairs(tmp_path / "pairs", pairs)
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "causal_accuracy.py"
-    spec = importlib.util.spec_from_file_location("causal_accuracy", path)
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = load_benchmark("causal_accuracy")
     assert bench.main(["--run", str(tmp_path / "run"), "--source", str(tmp_path / "pairs" / "source"),
                        "--reference", str(tmp_path / "pairs" / "target"), "--json"]) == 0
     report = json.loads(capsys.readouterr().out)

@@ -244,3 +244,15 @@ def test_torchscript_student_acts_like_the_in_library_one(artifacts):
     assert isinstance(ts.net, torch.jit.ScriptModule) and ts.layout == lib.layout
     td = TensorDict({"student_obs": torch.randn(3, lib.layout["input_dim"])}, [3])
     torch.testing.assert_close(ts.act(td), lib.act(td))
+
+
+def test_teleop_latency_benchmark_runs_untrained_trained_size_networks(capsys):
+    """benchmarks/teleop_latency.py: the loop over real ZMQ with the default-sized untrained pair, every stage timed."""
+    from conftest import load_benchmark
+
+    assert load_benchmark("teleop_latency").main(["--robot", "go2", "--seconds", "2", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["robot"] == "go2" and r["weights"] == "untrained" and r["ticks"] > 0
+    assert set(r["latency"]) == {"receive_decode", "causal_retargeter", "reference_assembly", "policy", "physics_step",
+                                 "total"}
+    assert r["realtime_factor"] == pytest.approx(r["loop_hz"] * DT)

@@ -266,3 +266,22 @@ def test_eval_warns_when_recipe_changes_the_trained_physics(tmp_path, caplog):
         assert not caplog.records
         assert load_policy(ckpt, "go2_locomotion").cfg.env.joint_damping is None
     assert "env.joint_damping 0.0 → None" in caplog.text and str(trained) in caplog.text
+
+
+def test_servo_sag_benchmark_on_a_stand(tmp_path, capsys):
+    """benchmarks/servo_sag.py: the reference's own joints as servo targets leave a standing Yuna below its
+    reference (gravity against kp 100), every joint reported."""
+    import json
+
+    from conftest import load_benchmark
+    from xmorph.motion.synth import synthesize
+    from xmorph.spec import load_robot
+
+    spec = load_robot("yuna")
+    clip = synthesize(spec, "stand", seconds=2.0, seed=0, fps=1 / (spec.sim_dt * spec.decimation)).clip
+    path = clip.save(tmp_path / "stand.npz")
+    assert load_benchmark("servo_sag").main(["--recipe", "yuna_locomotion", "--clip", str(path), "--seconds", "1",
+                                             "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["kp"] == 100.0 and set(r["joint_error_deg"]) == set(spec.joint_names)
+    assert r["base_height_below_reference_cm"] > 0.5
