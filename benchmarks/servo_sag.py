@@ -3,9 +3,10 @@
     .venv/bin/python benchmarks/servo_sag.py --recipe yuna_locomotion --clip STAND.npz [--seconds 3] [--json]
 
 The recipe's tracking env (its ``kp``/``kd``, no randomisation, no noise, λ = 0) starts on the clip's first
-frame, and every control step commands the servo targets q* = q_ref(t + 1). Reported at the end: the base
-height below the reference (cm) and each joint's error q − q_ref (degrees). On a standing clip this is the
-sag under gravity that a tracker has to make up by offsetting its targets (docs/tracking.md, "Session 30").
+frame, and every control step commands the servo targets q* = q_ref(t + 1), the clip resampled to the control
+rate as the env reads it. Reported at the end: the base height below the reference (cm) and each joint's error
+q − q_ref (degrees). On a standing clip this is the sag under gravity that a tracker has to make up by
+offsetting its targets (docs/tracking.md, "Session 30").
 """
 
 from __future__ import annotations
@@ -45,15 +46,14 @@ def main(argv: list[str] | None = None) -> int:
     base = env.base_env
     base.prior_override, base.sampler = 0.0, _FixedStarts(1)
     td = env.reset()
-    last = clip.num_frames - 1
-    for _ in range(min(last, int(round(args.seconds / dt)))):
-        q_ref = clip.joint_pos[min(int(base.t[0]) + 1, last)].float()
-        td["action"] = ((q_ref - base.default_pose) / base.action_scale).reshape(1, -1)
+    steps = min(int(base.library.lengths[0]) - 1, int(round(args.seconds / dt)))   # frames at the control rate
+    for _ in range(steps):
+        td["action"] = (base.ref("joint_pos", 1) - base.default_pose) / base.action_scale
         td = step_mdp(env.step(td))
-    t = min(int(base.t[0]), last)
-    err = torch.rad2deg(base.s.q[0] - clip.joint_pos[t].float())
-    result = {"recipe": str(args.recipe), "clip": str(args.clip), "seconds": t * dt, "kp": cfg.env.kp, "kd": cfg.env.kd,
-              "base_height_below_reference_cm": float(100 * (clip.root_pos[t, 2] - base.s.root_pos[0, 2])),
+    err = torch.rad2deg(base.s.q[0] - base.ref("joint_pos")[0])
+    result = {"recipe": str(args.recipe), "clip": str(args.clip), "seconds": steps * dt, "kp": cfg.env.kp,
+              "kd": cfg.env.kd,
+              "base_height_below_reference_cm": float(100 * (base.ref("root_pos")[0, 2] - base.s.root_pos[0, 2])),
               "joint_error_deg": {n: float(e) for n, e in zip(spec.joint_names, err)}}
     if args.json:
         print(json.dumps(result, indent=2))
@@ -69,4 +69,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from xmorph.errors import XMorphError
+
+    try:
+        raise SystemExit(main())
+    except XMorphError as exc:            # bad input (a clip, a recipe): its message, not a traceback
+        raise SystemExit(f"error: {exc}") from None

@@ -82,4 +82,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from xmorph.errors import XMorphError
+
+    try:
+        raise SystemExit(main())
+    except XMorphError as exc:            # bad input (a clip, a recipe): its message, not a traceback
+        raise SystemExit(f"error: {exc}") from None
