@@ -1,7 +1,7 @@
 """Accuracy of the causal streaming retargeter against the offline stack's corrected references.
 
     .venv/bin/python benchmarks/causal_accuracy.py --run RUN --source DIR --reference DIR \
-        [--baseline DIR] [--batched] [--window-s 30] [--threads 1] [--json]
+        [--baseline DIR] [--batched] [--window-s 30] [--threads 1] [--restep] [--json]
 
 Each G1 clip in ``--source`` is streamed frame by frame through the runtime and compared with the clip of
 the same name in ``--reference`` (the offline corrected Go2 reference) by
@@ -30,6 +30,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--baseline", help="optional clips (same names) scored against the references as a context row")
     ap.add_argument("--window-s", type=float, default=30.0)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--restep", action="store_true",
+                    help="re-step the stream causally (xmorph.causal.restep, default restep: settings) as teleop --restep")
     ap.add_argument("--batched", action="store_true",
                     help="also score the trainer's batched whole-clip rollout (trainer.evaluate) as a consistency check")
     ap.add_argument("--json", action="store_true")
@@ -38,6 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     import torch
 
     from xmorph.causal.evaluate import errors, evaluate_streaming, pool, summarise, trajectory
+    from xmorph.correct.restep import RestepConfig
     from xmorph.interfaces.runtime import CausalRetargeter
     from xmorph.motion.clip import MotionClip
 
@@ -53,7 +56,8 @@ def main(argv: list[str] | None = None) -> int:
 
     references, sources = [load(args.reference, n) for n in names], [load(args.source, n) for n in names]
     report = {"run": str(args.run), "source": args.source, "reference": args.reference, "threads": args.threads,
-              **evaluate_streaming(rt, sources, references, window_s=args.window_s)}
+              **evaluate_streaming(rt, sources, references, window_s=args.window_s,
+                                   restep=RestepConfig(enabled=True) if args.restep else None)}
     base = {}
     for ref in references:
         if args.baseline and (Path(args.baseline) / f"{ref.name}.npz").exists():
@@ -81,10 +85,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{n:<22}{r['frames']:>8}{r['joint_mae_deg']:>13.2f}{r['root_vel_rmse']:>19.3f}{r['yaw_rate_rmse']:>21.3f}"
               f"{r['root_height_rmse_cm']:>16.2f}")
     f = report["feet"]
-    print(f"\nfeet (Table 1, pooled){'':<8}{'near the floor':>16}{'penetration p95 cm':>20}{'floating cm':>13}")
-    for side in ("streamed", "reference"):
-        r = f[side]
-        print(f"{side:<30}{r['near_ground_fraction']:>16.2f}{r['penetration_p95']:>20.2f}{r['floating_err']:>13.2f}")
+    print(f"\nfeet (Table 1, pooled){'':<8}{'slip cm/s':>11}{'contact':>9}{'near the floor':>16}"
+          f"{'penetration p95 cm':>20}{'floating cm':>13}")
+    for side in ("streamed" + (", re-stepped" if args.restep else ""), "reference"):
+        r = f[side.split(",")[0]]
+        print(f"{side:<30}{r['foot_slip']:>11.2f}{r['contact_fraction']:>9.2f}{r['near_ground_fraction']:>16.2f}"
+              f"{r['penetration_p95']:>20.2f}{r['floating_err']:>13.2f}")
     if base:
         print(f"\nbaseline ({args.baseline}) vs the same references:")
         print(hdr)

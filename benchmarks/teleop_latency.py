@@ -1,6 +1,6 @@
 """Live sim2sim rate and per-stage latency on this CPU, without a trained chain.
 
-    .venv/bin/python benchmarks/teleop_latency.py --robot yuna [--seconds 60] [--json]
+    .venv/bin/python benchmarks/teleop_latency.py --robot yuna [--seconds 60] [--restep] [--json]
 
 Builds an *untrained* causal retargeter (the default, paper-sized model: one training step) and an untrained
 student tracker (the robot's locomotion recipe's network) in a temporary folder, then runs ``xmorph teleop``'s
@@ -8,6 +8,7 @@ loop for ``--seconds`` on a synthesized G1 walk replayed over ZMQ at 30 Hz. Late
 the networks and the robot model, not on their weights, so this measures what a trained pair costs; the
 tracking figures of an untrained student mean nothing and are not printed (``xmorph teleop`` with trained runs
 gives them). Prints the latency table (paper Table 15 layout), the loop rate and the real-time factor.
+``--restep`` re-steps the stream causally as ``xmorph teleop --restep`` does (its own latency row).
 """
 
 from __future__ import annotations
@@ -54,12 +55,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--robot", required=True, help="a robot with a recipes/<robot>_locomotion.yaml (go2, yuna)")
     ap.add_argument("--seconds", type=float, default=60.0, help="wall-clock length of the run")
+    ap.add_argument("--restep", action="store_true", help="re-step the stream causally (teleop --restep)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
 
     from rich.console import Console
 
-    from xmorph.commands.teleop import latency_table
+    from xmorph.commands.teleop import latency_table, restep_settings
     from xmorph.interfaces import CausalRetargeter
     from xmorph.interfaces.teleop import Source, TeleopConfig, load_student_policy, teleop
     from xmorph.motion.synth import synthesize
@@ -70,9 +72,9 @@ def main(argv: list[str] | None = None) -> int:
         causal, student = untrained_pair(args.robot, tmp)
         clip = synthesize(load_robot("g1"), "walk", seconds=args.seconds + 10.0, seed=7).clip.save(tmp / "g1_walk.npz")
         result = teleop(CausalRetargeter.from_run(causal), load_student_policy(student), Source(f"replay:{clip}"),
-                        TeleopConfig(duration_s=args.seconds))
+                        TeleopConfig(duration_s=args.seconds, restep=restep_settings("" if args.restep else None)))
     keep = ("robot", "control_dt_s", "ticks", "wall_s", "loop_hz", "realtime_factor", "overruns", "reference_hz",
-            "delay_ms", "latency", "latency_rows")
+            "delay_ms", "latency", "latency_rows", "restep")
     summary = {k: result[k] for k in keep} | {"falls": len(result["falls"]), "weights": "untrained"}
     if args.json:
         print(json.dumps(summary, indent=2))

@@ -1,6 +1,7 @@
 """Re-stepping (xmorph.correct.restep): a gliding walk gets planted feet under the same root; a held limb and a
 clean synthesized clip are left as they were; the recipe section is checked."""
 
+import numpy as np
 import pytest
 import torch
 
@@ -88,3 +89,50 @@ def test_the_correct_stage_records_its_settings_for_later_corrections(tmp_path):
     cfg = RestepConfig(enabled=True, gait="wave", hold_time=0.8)
     (tmp_path / "stage.json").write_text(json.dumps({"figures": {"clips": 3, "restep": asdict(cfg)}}))
     assert recorded_restep(tmp_path) == cfg
+
+
+# ------------------------------------------------------------------------------------ causal re-stepping (streams)
+def stream(clip, restepper, frames=None):
+    """``clip`` fed to ``restepper`` frame by frame (the runtime's Frame type): the re-stepped clip."""
+    from xmorph.interfaces.runtime import clip_frames
+
+    q = [restepper.step(f).dof_pos for f in clip_frames(clip)[:frames]]
+    n = len(q)
+    return MotionClip.from_arrays(torch.tensor(np.asarray(q)), clip.root_pos[:n], clip.root_quat[:n], robot=clip.robot,
+                                  joint_names=list(clip.joint_names), fps=clip.fps, name=clip.name)
+
+
+def test_a_streamed_gliding_walk_gets_planted_feet_frame_by_frame(yuna):
+    from xmorph.causal.restep import StreamRestepper
+
+    clip = gliding_walk(yuna)
+    restepper = StreamRestepper(yuna, clip.fps)
+    out = stream(clip, restepper)
+    before, after = reference_metrics(clip, yuna), reference_metrics(out, yuna)
+    assert before["foot_slip"] > 20.0 and after["foot_slip"] < 0.2 * before["foot_slip"]
+    assert after["contact_fraction"] > before["contact_fraction"] + 0.3
+    assert after["airborne_fraction"] == 0.0 and after["penetration_p95"] < 0.5
+    assert max(restepper.ik_miss_mm) < 5.0                                     # every foot reached its target
+    assert torch.allclose(out.joint_pos[:10], clip.joint_pos[:10], atol=1e-3)   # standing still: unchanged
+
+
+def test_the_streaming_restepper_is_causal_and_restarts_on_a_time_jump(yuna):
+    """A frame's output depends on the frames before it only; a stream that jumps back in time starts over."""
+    from xmorph.causal.restep import StreamRestepper
+    from xmorph.interfaces.runtime import clip_frames
+
+    clip = gliding_walk(yuna)
+    other = gliding_walk(yuna, speed=0.6)                        # the same for the first 0.5 s, then faster
+    same = int(0.5 * clip.fps) + 1
+    assert torch.equal(clip.root_pos[:same], other.root_pos[:same])
+    cut = same + 30
+    a = stream(clip, StreamRestepper(yuna, clip.fps), frames=cut)
+    b = stream(other, StreamRestepper(yuna, clip.fps), frames=cut)
+    assert torch.equal(a.joint_pos[:same], b.joint_pos[:same]) and not torch.equal(a.joint_pos, b.joint_pos)
+    restepper = StreamRestepper(yuna, clip.fps)
+    frames = clip_frames(clip)
+    first = [restepper.step(f).dof_pos for f in frames[:cut]]
+    assert restepper.phase is not None                           # walking
+    again = [restepper.step(f).dof_pos for f in frames[:cut]]     # the replay starts again at t = 0
+    assert all((x == y).all() for x, y in zip(first, again))
+

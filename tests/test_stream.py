@@ -210,6 +210,12 @@ def test_causal_accuracy_benchmark_reports_root_height_and_feet(tmp_path, capsys
     reference = reference_metrics_batch([p.target for p in pairs])
     assert report["feet"]["reference"] == {k: pytest.approx(reference[k]) for k in FEET_KEYS}
     assert 0.0 <= report["feet"]["streamed"]["near_ground_fraction"] <= 1.0
+    # --restep: the same stream re-stepped causally (xmorph.causal.restep) plants its feet; the root is kept
+    assert bench.main(["--run", str(tmp_path / "run"), "--source", str(tmp_path / "pairs" / "source"),
+                       "--reference", str(tmp_path / "pairs" / "target"), "--restep", "--json"]) == 0
+    restepped = json.loads(capsys.readouterr().out)
+    assert restepped["feet"]["streamed"]["foot_slip"] < 0.5 * report["feet"]["streamed"]["foot_slip"]
+    assert restepped["pooled"]["root_vel_rmse"] == pytest.approx(report["pooled"]["root_vel_rmse"])
 
 
 def test_evaluate_streaming_names_a_reference_that_does_not_match_its_source(toy):

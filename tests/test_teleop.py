@@ -226,6 +226,25 @@ def test_teleop_command_survives_a_stalling_source(artifacts, capsys, tmp_path):
                                       "physics_step", "total"}
 
 
+def test_teleop_restep_plants_the_streamed_feet_and_times_it(artifacts, capsys, tmp_path):
+    """--restep re-steps the stream causally (xmorph.causal.restep) and adds its latency row; --restep DIR takes a
+    correct stage's settings, and says so when that stage did not re-step."""
+    import json as _json
+
+    from xmorph.cli import main
+
+    args = ["teleop", "--robot", "go2", "--source", f"replay:{artifacts['clip']}", "--causal", str(artifacts["causal"]),
+            "--student", str(artifacts["student"]), "--skip-start", "0.3", "--skip-end", "0.2", "--json"]
+    assert main([*args, "--restep"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["restep"]["enabled"] and result["latency"]["restep"]["n"] > 0
+    assert list(result["latency"]) == ["receive_decode", "causal_retargeter", "restep", "reference_assembly",
+                                       "policy", "physics_step", "total"]
+    (tmp_path / "stage.json").write_text(_json.dumps({"figures": {"restep": {"enabled": False}}}))
+    assert main([*args, "--restep", str(tmp_path)]) == 1
+    assert "did not re-step its references" in capsys.readouterr().err
+
+
 def test_teleop_command_checks_the_robot(artifacts):
     from xmorph.cli import main
 
@@ -247,12 +266,13 @@ def test_torchscript_student_acts_like_the_in_library_one(artifacts):
 
 
 def test_teleop_latency_benchmark_runs_untrained_trained_size_networks(capsys):
-    """benchmarks/teleop_latency.py: the loop over real ZMQ with the default-sized untrained pair, every stage timed."""
+    """benchmarks/teleop_latency.py: the loop over real ZMQ with the default-sized untrained pair, every stage timed
+    (with --restep, the causal re-stepping too)."""
     from conftest import load_benchmark
 
-    assert load_benchmark("teleop_latency").main(["--robot", "go2", "--seconds", "2", "--json"]) == 0
+    assert load_benchmark("teleop_latency").main(["--robot", "go2", "--seconds", "2", "--restep", "--json"]) == 0
     r = json.loads(capsys.readouterr().out)
-    assert r["robot"] == "go2" and r["weights"] == "untrained" and r["ticks"] > 0
-    assert set(r["latency"]) == {"receive_decode", "causal_retargeter", "reference_assembly", "policy", "physics_step",
-                                 "total"}
+    assert r["robot"] == "go2" and r["weights"] == "untrained" and r["ticks"] > 0 and r["restep"]["enabled"]
+    assert set(r["latency"]) == {"receive_decode", "causal_retargeter", "restep", "reference_assembly", "policy",
+                                 "physics_step", "total"}
     assert r["realtime_factor"] == pytest.approx(r["loop_hz"] * DT)

@@ -8,9 +8,12 @@ integration included) and compared with the offline reference of the same name:
 * root velocity RMSE (m/s): horizontal root velocity in each trajectory's own heading frame,
   v_t = R_z(ψ_t)ᵀ (p_{t+1} − p_t) · fps (x, y), RMSE of the 2-vector error over frames;
 * yaw-rate RMSE (rad/s) and root height RMSE (cm);
-* the feet: paper Table 1's near-ground share, penetration p95 and floating error of the streamed clips and
-  of the references, pooled frame by frame. A root height that is wrong per clip shows here as feet inside
-  the floor or floating above it while the joint MAE stays small.
+* the feet: paper Table 1's foot slip, contact share, near-ground share, penetration p95 and floating error of
+  the streamed clips and of the references, pooled frame by frame. A root height that is wrong per clip shows
+  here as feet inside the floor or floating above it while the joint MAE stays small.
+
+With ``restep`` (a :class:`~xmorph.correct.restep.RestepConfig`) the stream is re-stepped causally after the
+runtime (:class:`~xmorph.causal.restep.StreamRestepper`), as ``xmorph teleop --restep`` does.
 
 Velocities come from the root *trajectories* (the streamed output's integrated root, the reference's root),
 so the figures are what a consumer of the stream sees. Errors are kept as per-frame sums (:func:`errors`) so
@@ -26,7 +29,7 @@ import numpy as np
 
 from xmorph.errors import XMorphError
 
-FEET_KEYS = ("near_ground_fraction", "penetration_p95", "floating_err")
+FEET_KEYS = ("foot_slip", "contact_fraction", "near_ground_fraction", "penetration_p95", "floating_err")
 ERROR_SUMS = ("frames", "q_abs", "v_sq", "w_sq", "z_sq")
 
 
@@ -40,13 +43,20 @@ def local_motion(pos: np.ndarray, yaw: np.ndarray, fps: float) -> tuple[np.ndarr
     return np.concatenate([v, v[-1:]]), np.concatenate([w, w[-1:]])
 
 
-def stream_clip(rt, clip):
-    """Stream the G1 ``clip`` through the runtime ``rt``: (the output as a :class:`MotionClip` of the runtime's
-    robot at the source fps, mean seconds per ``step``). Raises if the runtime drops a frame."""
+def stream_clip(rt, clip, restep=None):
+    """Stream the G1 ``clip`` through the runtime ``rt`` (then a fresh causal re-stepper when ``restep`` is a
+    :class:`~xmorph.correct.restep.RestepConfig`): (the output as a :class:`MotionClip` of the runtime's robot at
+    the source fps, mean seconds per frame). Raises if the runtime drops a frame."""
     from xmorph.interfaces.runtime import clip_frames
     from xmorph.motion.clip import MotionClip
 
     rt.reset()
+    restepper = None
+    if restep is not None:
+        from xmorph.causal.restep import StreamRestepper
+        from xmorph.spec import load_robot
+
+        restepper = StreamRestepper(load_robot(rt.meta["target_robot"]), rt.fps, restep, rt.restart_after_s)
     q, p, quat = [], [], []
     frames = clip_frames(clip)
     t0 = time.perf_counter()
@@ -54,6 +64,8 @@ def stream_clip(rt, clip):
         out = rt.step(f)
         if out is None:
             raise XMorphError(f"{clip.name}: frame {f.seq} was dropped by the runtime (faults {dict(rt.faults)})")
+        if restepper is not None:
+            out = restepper.step(out)
         q.append(out.dof_pos)
         p.append(out.root_pos)
         x, y, z, w = out.root_rot
@@ -101,13 +113,15 @@ def feet(clips: list, spec=None) -> dict:
     return {k: m[k] for k in FEET_KEYS}
 
 
-def evaluate_streaming(rt, sources: list, references: list, spec=None, window_s: float | None = None) -> dict:
+def evaluate_streaming(rt, sources: list, references: list, spec=None, window_s: float | None = None,
+                       restep=None) -> dict:
     """Stream each source clip through ``rt`` and score it against the reference at the same index.
 
     ``sources``: G1 clips; ``references``: the robot's offline references, same names, frame counts and fps;
     ``spec``: the robot spec for the feet (``None``: each clip's own). Returns per clip and pooled errors
     (:func:`summarise`), the feet of the streamed clips and of the references, the mean runtime step (ms), the
     runtime's faults and, with ``window_s``, the errors over consecutive windows of the longest clip (drift).
+    ``restep``: re-step the stream causally with these settings (:func:`stream_clip`).
     """
     clips, sums, streamed, step_s, paths = {}, [], [], [], {}
     for src, ref in zip(sources, references, strict=True):
@@ -117,7 +131,7 @@ def evaluate_streaming(rt, sources: list, references: list, spec=None, window_s:
         if list(ref.joint_names) != list(rt.meta["target_joints"]):
             raise XMorphError(f"{ref.name}: reference joints {list(ref.joint_names)} differ from the causal run's "
                               f"target joints {list(rt.meta['target_joints'])} — use references of the run's robot")
-        out, dt = stream_clip(rt, src)
+        out, dt = stream_clip(rt, src, restep)
         out_path, ref_path = trajectory(out), trajectory(ref)
         paths[ref.name] = (out_path, ref_path, ref.fps)
         e = errors(out_path, ref_path)

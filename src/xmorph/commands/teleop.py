@@ -25,7 +25,7 @@ def latency_table(result: dict) -> Table:
     table = Table(title=f"live sim2sim, {result['robot']}: per-stage latency (ms; {result['latency_rows']})")
     for col in ("stage", "mean", "p50", "p99", "rows"):
         table.add_column(col, justify="right" if col != "stage" else "left")
-    for k in STAGES:
+    for k in (k for k in STAGES if k in result["latency"]):       # "restep" only with --restep
         r = result["latency"][k]
         table.add_row(STAGE_NAMES[k], _fmt(r["mean_ms"]), _fmt(r["p50_ms"]), _fmt(r["p99_ms"]), str(r["n"]))
     table.add_row("Control loop rate", f"{_fmt(result['loop_hz'], 1)} Hz", "", "",
@@ -55,6 +55,24 @@ def tracking_table(result: dict) -> Table:
     return table
 
 
+def restep_settings(value: str | None):
+    """``--restep [DIR]``: None (off), the default :class:`~xmorph.correct.restep.RestepConfig` (bare flag), or the
+    settings a pipeline's ``correct`` stage folder DIR re-stepped its references with."""
+    from xmorph.correct.restep import RestepConfig
+
+    if value is None:
+        return None
+    if value == "":
+        return RestepConfig(enabled=True)
+    from xmorph.pipeline.stages import recorded_restep
+
+    cfg = recorded_restep(value)
+    if not cfg.enabled:
+        raise XMorphError(f"--restep {value}: that correct stage did not re-step its references (restep.enabled is "
+                          "false) — give a run whose recipe re-steps, or --restep alone for the default settings")
+    return cfg
+
+
 def cmd_teleop(args) -> int:
     from xmorph.interfaces import CausalRetargeter
     from xmorph.interfaces.teleop import Source, TeleopConfig, load_student_policy, parse_stalls, teleop, write_video
@@ -72,7 +90,8 @@ def cmd_teleop(args) -> int:
     cfg = TeleopConfig(delay_s=args.delay, hold_s=args.hold, blend_s=args.blend, stop_after_s=args.stop_after,
                        first_frame_s=args.first_timeout, duration_s=args.duration, skip_start_s=args.skip_start,
                        skip_end_s=args.skip_end,
-                       ignore_terminations=tuple(args.ignore_termination or TeleopConfig.ignore_terminations))
+                       ignore_terminations=tuple(args.ignore_termination or TeleopConfig.ignore_terminations),
+                       restep=restep_settings(args.restep))
     source = Source(args.source, parse_stalls(args.stall), encoding=args.encoding)
     status = logging.getLogger("xmorph.teleop")
     every = max(1, int(round(10.0 / policy.layout["control_dt"])))
@@ -125,6 +144,9 @@ def register(sub) -> None:
     p.add_argument("--skip-end", type=float, default=1.0, help="shutdown buffer of each active segment (s)")
     p.add_argument("--ignore-termination", action="append", default=None, metavar="TERM",
                    help="termination terms that are no fall (default: root_drift)")
+    p.add_argument("--restep", nargs="?", const="", metavar="CORRECT_DIR",
+                   help="re-step the streamed references causally (planted stance feet, docs/streaming.md); with a "
+                        "pipeline's correct stage folder, its recipe's restep: settings")
     p.add_argument("--encoding", choices=["binary", "json"], default="binary", help="replay encoding")
     p.add_argument("--video", help="write the executed motion with the reference ghost to this .mp4/.gif")
     p.add_argument("--viewer", action="store_true", help="open a live mujoco.viewer window")

@@ -70,6 +70,32 @@ class RestepConfig:
         return cfg
 
 
+def restep_gait(spec, cfg: RestepConfig):
+    """(the robot's :class:`~xmorph.motion.synth.morphology.Morphology`, the gait name re-stepping uses: ``cfg.gait``
+    or the robot's default); raises for a robot without feet or a gait its legs cannot walk."""
+    morph = analyse(spec)
+    if spec.fixed_base or not morph.contacts:
+        raise XMorphError(f"restep: robot {spec.name!r} has no feet — set `restep: {{enabled: false}}` for this task")
+    gait = cfg.gait or default_gait(morph)
+    try:
+        get_gait(gait, morph)
+    except XMorphError as exc:
+        raise XMorphError(f"restep.gait: {exc} — set restep.gait to one of them in the recipe") from None
+    return morph, gait
+
+
+def cycle_period(speed: float, morph, gait: str, cfg: RestepConfig, raised: float = 0.0) -> float:
+    """The gait cycle (s) for walking at ``speed`` (m/s): the gait's natural one, shortened when a stance at that
+    speed would outrun the robot's stride (down to ``cfg.min_period`` × the natural one). ``raised`` (m): the body
+    above its nominal height, which shortens the stride as the synthesizer's planner has it."""
+    g = get_gait(gait, morph)
+    nominal = g.period * morph.reach["period"]
+    duty = g.duty(morph.rows)
+    stride = 2 * morph.reach["foot_x"] * (1.0 - min(max(raised, 0.0) / max(morph.reach["height_max"], 1e-9), 0.9))
+    period = nominal if speed * duty * nominal <= stride else stride / (speed * duty)
+    return max(period, cfg.min_period * nominal)
+
+
 def _moving(frame: np.ndarray, fps: float, cfg: RestepConfig) -> tuple[np.ndarray, np.ndarray]:
     """[T] bool: the root moves or turns (moves shorter than ``min_move`` dropped, then pauses shorter than
     ``min_still`` filled), and the local velocity [T, 2] (m/s, heading frame)."""
@@ -91,17 +117,12 @@ def _moving(frame: np.ndarray, fps: float, cfg: RestepConfig) -> tuple[np.ndarra
 
 def _segments(moving: np.ndarray, local: np.ndarray, fps: float, morph, gait: str, cfg: RestepConfig):
     """Runs of ``moving`` as synthesizer segments; a moving one gets a cycle short enough for its stride."""
-    g = get_gait(gait, morph)
-    nominal = g.period * morph.reach["period"]
-    duty = g.duty(morph.rows)
-    stride = 2 * morph.reach["foot_x"]
     bounds = [0, *(np.flatnonzero(np.diff(moving)) + 1), len(moving)]        # runs of equal ``moving``, in order
     segments = []
     for a, b in zip(bounds[:-1], bounds[1:]):
         if moving[a]:
             speed = float(np.percentile(np.linalg.norm(local[a:b], axis=-1), 90))
-            period = nominal if speed * duty * nominal <= stride else stride / (speed * duty)
-            segments.append(Segment((b - a) / fps, gait, period=max(period, cfg.min_period * nominal)))
+            segments.append(Segment((b - a) / fps, gait, period=cycle_period(speed, morph, gait, cfg)))
         else:
             segments.append(Segment((b - a) / fps, None))
     return segments, np.array(bounds[:-1]) / fps
@@ -146,14 +167,7 @@ def restep_clip(clip: MotionClip, spec, cfg: RestepConfig | None = None) -> Moti
     """
     cfg = cfg or RestepConfig()
     clip.check_robot(spec)
-    morph = analyse(spec)
-    if spec.fixed_base or not morph.contacts:
-        raise XMorphError(f"restep: robot {spec.name!r} has no feet — set `restep: {{enabled: false}}` for this task")
-    gait = cfg.gait or default_gait(morph)
-    try:
-        get_gait(gait, morph)
-    except XMorphError as exc:
-        raise XMorphError(f"restep.gait: {exc} — set restep.gait to one of them in the recipe") from None
+    morph, gait = restep_gait(spec, cfg)
     fps, T = float(clip.fps), clip.num_frames
     q_ref = clip.joint_pos.to(DTYPE)
     root_pos = clip.root_pos.to(DTYPE).numpy()

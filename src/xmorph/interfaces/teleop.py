@@ -5,7 +5,9 @@ One loop at the robot's control rate (``dt`` = sim_dt × decimation; it sleeps t
 1. **receive/decode**: every G1 message queued on the ZMQ subscriber (topic ``g1``), decoded
    (:mod:`xmorph.interfaces.schema`);
 2. **causal retargeter**: :class:`~xmorph.interfaces.runtime.CausalRetargeter` on each frame → a robot
-   reference frame (source rate, e.g. 30 Hz), pushed into the :class:`ReferencePlayer`;
+   reference frame (source rate, e.g. 30 Hz), re-stepped when ``TeleopConfig.restep`` is set
+   (:class:`~xmorph.causal.restep.StreamRestepper`: planted stance feet, as the offline references are) and
+   pushed into the :class:`ReferencePlayer`;
 3. **reference assembly**: the player samples the reference stream at the control rate, ``delay_s`` behind
    the stream (a jitter buffer), at ``τ, τ + dt, τ + 2dt, τ + 3dt``; a
    :class:`~xmorph.track.reference.ReferenceLibrary` of those 4 frames derives the targets the observation
@@ -45,12 +47,13 @@ import math
 import threading
 import time
 from bisect import bisect_right
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 import torch
 
+from xmorph.correct.restep import RestepConfig
 from xmorph.errors import XMorphError
 from xmorph.interfaces.runtime import CausalRetargeter, clip_frames
 from xmorph.interfaces.schema import Frame, MessageError, decode
@@ -59,9 +62,9 @@ from xmorph.motion.clip import MotionClip
 
 log = logging.getLogger("xmorph.teleop")
 REAL_TIME = 0.95     # a loop slower than this share of the control rate is reported (simulated s per wall s)
-STAGES = ("receive_decode", "causal_retargeter", "reference_assembly", "policy", "physics_step", "total")
+STAGES = ("receive_decode", "causal_retargeter", "restep", "reference_assembly", "policy", "physics_step", "total")
 STAGE_NAMES = {"receive_decode": "Receive/decode (ZMQ)", "causal_retargeter": "Causal retargeting student",
-               "reference_assembly": "Reference assembly", "policy": "Student policy",
+               "restep": "Causal re-stepping", "reference_assembly": "Reference assembly", "policy": "Student policy",
                "physics_step": "Physics step (MuJoCo + observations)", "total": "Total (control step)"}
 WINDOW = 4             # reference frames per control step: τ, τ + dt (after the step), τ + 2dt (future), τ + 3dt
 
@@ -79,6 +82,7 @@ class TeleopConfig:
     skip_start_s: float = 2.0             # startup buffer of every active segment
     skip_end_s: float = 1.0               # shutdown buffer of every active segment
     ignore_terminations: tuple[str, ...] = ("root_drift",)
+    restep: RestepConfig | None = None    # re-step the streamed references (None: as the causal retargeter gives them)
 
     def stop_after(self, replay_done: bool) -> float:
         """Seconds without a frame that end the run."""
@@ -416,7 +420,7 @@ class _Log:
     active: list[bool] = field(default_factory=list)
     segment: list[int] = field(default_factory=list)
     tick_ms: dict = field(default_factory=lambda: {k: [] for k in ("reference_assembly", "policy", "physics_step", "total")})
-    frame_ms: dict = field(default_factory=lambda: {"receive_decode": [], "causal_retargeter": []})
+    frame_ms: dict = field(default_factory=lambda: {"receive_decode": [], "causal_retargeter": []})  # + "restep"
     frame_tick: list[int] = field(default_factory=list)
 
 
@@ -454,6 +458,12 @@ def _run(retargeter, policy, source, cfg, viewer, progress) -> dict:
     tracker = SimTracker(policy, [player.standing(0.0, 0.0, 0.0)] * WINDOW, cfg.ignore_terminations)  # before the stream
     retargeter.reset()
     rec, falls = _Log(), []
+    restepper = None
+    if cfg.restep is not None:
+        from xmorph.causal.restep import StreamRestepper
+
+        restepper = StreamRestepper(spec, retargeter.fps, cfg.restep, restart_after_s=retargeter.restart_after_s)
+        rec.frame_ms["restep"] = []
     counts = {"received": 0, "malformed": 0, "dropped": 0, "overruns": 0}
     view = _Viewer(tracker) if viewer else None
 
@@ -469,13 +479,18 @@ def _run(retargeter, policy, source, cfg, viewer, progress) -> dict:
         t1 = time.perf_counter()
         ref = retargeter.step(frame)
         t2 = time.perf_counter()
+        if ref is not None and restepper is not None:
+            ref = restepper.step(ref)
+        t3 = time.perf_counter()
         rec.frame_ms["receive_decode"].append(1000 * (t1 - t0))
         rec.frame_ms["causal_retargeter"].append(1000 * (t2 - t1))
+        if restepper is not None:
+            rec.frame_ms["restep"].append(1000 * (t3 - t2))
         rec.frame_tick.append(tick)
         if ref is None:
             counts["dropped"] += 1
         else:
-            player.push(ref, t2)
+            player.push(ref, t3)
 
     source.start()
     try:
@@ -581,6 +596,8 @@ def _summarise(rec: _Log, falls, counts, player, tracker, retargeter, cfg, delay
     ft = np.asarray(rec.frame_tick, dtype=np.int64)
     fkeep = (ft >= 0) & keep[ft.clip(0, max(0, len(keep) - 1))] if len(keep) else np.zeros(len(ft), dtype=bool)
     for k in STAGES:
+        if k == "restep" and k not in rec.frame_ms:
+            continue
         if k in rec.frame_ms:
             latency[k] = _percentiles(list(np.asarray(rec.frame_ms[k])[fkeep]))
         else:
@@ -598,6 +615,7 @@ def _summarise(rec: _Log, falls, counts, player, tracker, retargeter, cfg, delay
         "robot": spec.name, "control_dt_s": dt, "source_fps": retargeter.fps,
         "delay_ms": 1000 * delay, "buffers_s": {"startup": cfg.skip_start_s, "shutdown": cfg.skip_end_s},
         "hold_s": cfg.hold_s, "blend_s": cfg.blend_s, "ignore_terminations": list(cfg.ignore_terminations),
+        "restep": asdict(cfg.restep) if cfg.restep is not None else None,
         "ticks": ticks, "wall_s": wall, "loop_hz": ticks / wall if wall else None, "realtime_factor": realtime,
         "overruns": counts["overruns"],
         "reference_hz": (refs - 1) / streamed if streamed > 0 else None, "streamed_s": streamed,

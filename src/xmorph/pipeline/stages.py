@@ -245,17 +245,26 @@ def run_evaluate(ctx: StageContext) -> dict:
 def run_evaluate_causal(ctx: StageContext) -> dict:
     """The causal retargeter streamed frame by frame through the runtime on the held-out G1 clips, against their
     offline corrected references: joint, root velocity, yaw-rate and root height errors and Table 1's feet of
-    both (:func:`xmorph.causal.evaluate.evaluate_streaming`)."""
+    both (:func:`xmorph.causal.evaluate.evaluate_streaming`). When the run's correct stage re-stepped its
+    references, the stream re-stepped causally is scored too (``restepped``), as ``xmorph teleop --restep``
+    plays it."""
     from xmorph.causal.data import load_pairs
     from xmorph.causal.evaluate import evaluate_streaming
     from xmorph.interfaces.runtime import CausalRetargeter
 
     held = set(_held_out(ctx))
     pairs = [p for p in load_pairs(ctx.inputs["correct"] / "pairs") if p.name in held]
-    result = evaluate_streaming(CausalRetargeter.from_run(ctx.inputs["causal_train"]), [p.source for p in pairs],
-                                [p.target for p in pairs], ctx.task.target)
-    return {"held_out_clips": [p.name for p in pairs], "runtime_step_ms_mean": result["runtime_step_ms_mean"],
-            "streamed": result["pooled"], "feet": result["feet"], "clips": result["clips"], "faults": result["faults"]}
+    runtime = CausalRetargeter.from_run(ctx.inputs["causal_train"])
+    sources, targets = [p.source for p in pairs], [p.target for p in pairs]
+    result = evaluate_streaming(runtime, sources, targets, ctx.task.target)
+    figures = {"held_out_clips": [p.name for p in pairs], "runtime_step_ms_mean": result["runtime_step_ms_mean"],
+               "streamed": result["pooled"], "feet": result["feet"], "clips": result["clips"], "faults": result["faults"]}
+    restep = recorded_restep(ctx.inputs["correct"])
+    if restep.enabled:
+        again = evaluate_streaming(runtime, sources, targets, ctx.task.target, restep=restep)
+        figures["restepped"] = {"step_ms_mean": again["runtime_step_ms_mean"], "streamed": again["pooled"],
+                                "feet": again["feet"]["streamed"]}
+    return figures
 
 
 def run_ablation(ctx: StageContext) -> dict:

@@ -80,6 +80,18 @@ def smoothstep(u: np.ndarray) -> np.ndarray:
     return u * u * u * (10 - 15 * u + 6 * u * u)
 
 
+def swing_progress(u: np.ndarray) -> np.ndarray:
+    """Horizontal share [0, 1] of a swing's way at swing time ``u`` ∈ [0, 1]: a cycloid, after lifting (and
+    before landing) vertically for :data:`LIFT` of the swing at each end."""
+    uh = np.clip((u - LIFT) / (1 - 2 * LIFT), 0.0, 1.0)
+    return uh - np.sin(2 * np.pi * uh) / (2 * np.pi)
+
+
+def swing_lift(u: np.ndarray) -> np.ndarray:
+    """Height of a swing foot at swing time ``u`` ∈ [0, 1] as a share of the swing height (0 at both ends)."""
+    return (1 - np.cos(2 * np.pi * u)) / 2
+
+
 def _rot_z(yaw: np.ndarray) -> np.ndarray:
     c, s = np.cos(yaw), np.sin(yaw)
     return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
@@ -318,9 +330,7 @@ def point_targets(segments, morph, t, frame, body, stance, swing_info, lifted, s
         for a, b in true_runs(~col):
             start = anchor[a - 1] if a > 0 else frame[0]
             end = anchor[b] if b < T else frame[T - 1]
-            u = (np.arange(a, b) - (a - 1)) / (b - a + 1)
-            uh = np.clip((u - LIFT) / (1 - 2 * LIFT), 0.0, 1.0)   # lift (and land) vertically, then move
-            s = uh - np.sin(2 * np.pi * uh) / (2 * np.pi)
+            s = swing_progress((np.arange(a, b) - (a - 1)) / (b - a + 1))
             d_yaw = (end[2] - start[2] + np.pi) % (2 * np.pi) - np.pi
             anchor[a:b, :2] = start[:2] + s[:, None] * (end[:2] - start[:2])
             anchor[a:b, 2] = start[2] + s * d_yaw
@@ -330,8 +340,7 @@ def point_targets(segments, morph, t, frame, body, stance, swing_info, lifted, s
         for a, b in true_runs(~col):
             if lift is not None and lift[a]:
                 continue
-            u = (np.arange(a, b) - (a - 1)) / (b - a + 1)
-            height[a:b] = swing_scale * swing_h[a] * (1 - np.cos(2 * np.pi * u)) / 2
+            height[a:b] = swing_scale * swing_h[a] * swing_lift((np.arange(a, b) - (a - 1)) / (b - a + 1))
         pts[:, :, 2] += height[:, None]
         targets[:, c.index] = pts
         weights[:, c.index] = 1.0
