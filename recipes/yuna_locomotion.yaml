@@ -1,9 +1,11 @@
 # Yuna hexapod locomotion recipe. `track:` = tracking env + privileged PPO teacher (paper §3.4, App. D).
 # Weights: Table 13 (Yuna column) + stance_slip; noise: Table 10; randomisation: Table 11. See docs/tracking.md.
-# Ours, not the paper's: the corrected references are re-stepped (`restep:`, docs/corrector.md "Re-stepping") and
-# the teacher pays stance_slip and swing_skim. Four seed pairs (docs/tracking.md, "Sessions 28-29"; raw- vs
-# corrected-trained on the re-stepped held-out references): joint MAE +18.5 %, yaw rate +28.2 %, foot slip +14.1 %;
-# when a teacher that falls behind keeps tracking, as on the live stream: +26.5 / +41.2 / +41.4 %.
+# Ours, not the paper's: the corrected references are re-stepped (`restep:`, docs/corrector.md "Re-stepping"), the
+# teacher pays stance_slip and swing_skim, and joint_pos_imitation weighs 2 (Table 13: 1). Four seed pairs
+# (docs/tracking.md, "Session 31"; raw- vs corrected-trained on the re-stepped held-out references): joint MAE
+# +62.6 %, yaw rate +28.5 %, foot slip +83.1 % (seed 2's raw-trained teacher collapsed; seeds 1, 3, 4: +27.9 /
+# +18.6 / +16.7 %); when a teacher that falls behind keeps tracking, as on the live stream: +58.3 / +36.5 / +78.6 %.
+# The corrected-trained teachers: joint MAE 6.66° (8.08° at weight 1, sessions 28-29), 25 falls of 80 (35).
 # yuna_locomotion_apex keeps the paper's setup (+9.2 / +17.7 / +20.8 %, live +5.1 / +22.4 / +26.1 %).
 name: yuna_locomotion
 task: yuna_locomotion
@@ -50,8 +52,8 @@ track:
       joint_torque: {scale: 0.02}
       foot_contact: null
       motion_id: null
-  rewards:                       # Table 13, Yuna
-    joint_pos_imitation: {weight: 1.0, sigma: 0.3}
+  rewards:                       # Table 13, Yuna (but joint_pos_imitation)
+    joint_pos_imitation: {weight: 2.0, sigma: 0.3}   # ours: Table 13 has 1.0 (joint MAE 8.08 → 6.66°, session 31)
     projected_gravity_imitation: {weight: 0.5, sigma: 0.3}
     ee_pos_imitation: {weight: 2.0, sigma: 0.1}
     lin_vel_xy: {weight: 1.5, sigma: 0.5}
