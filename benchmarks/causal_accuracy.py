@@ -1,7 +1,7 @@
 """Accuracy of the causal streaming retargeter against the offline stack's corrected references.
 
     .venv/bin/python benchmarks/causal_accuracy.py --run RUN --source DIR --reference DIR \
-        [--baseline DIR] [--batched] [--window-s 30] [--threads 1] [--restep] [--json]
+        [--baseline DIR] [--batched] [--window-s 30] [--threads 1] [--restep] [--save DIR] [--json]
 
 Each G1 clip in ``--source`` is streamed frame by frame through the runtime and compared with the clip of
 the same name in ``--reference`` (the offline corrected Go2 reference) by
@@ -34,6 +34,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="re-step the stream causally (xmorph.causal.restep, default restep: settings) as teleop --restep")
     ap.add_argument("--batched", action="store_true",
                     help="also score the trainer's batched whole-clip rollout (trainer.evaluate) as a consistency check")
+    ap.add_argument("--save", metavar="DIR", help="write the streamed clips to DIR (NAME.npz), e.g. for xmorph eval tracker")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
 
@@ -57,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
     references, sources = [load(args.reference, n) for n in names], [load(args.source, n) for n in names]
     report = {"run": str(args.run), "source": args.source, "reference": args.reference, "threads": args.threads,
               **evaluate_streaming(rt, sources, references, window_s=args.window_s,
-                                   restep=RestepConfig(enabled=True) if args.restep else None)}
+                                   restep=RestepConfig(enabled=True) if args.restep else None, save_dir=args.save)}
     base = {}
     for ref in references:
         if args.baseline and (Path(args.baseline) / f"{ref.name}.npz").exists():

@@ -212,8 +212,13 @@ def test_causal_accuracy_benchmark_reports_root_height_and_feet(tmp_path, capsys
     assert 0.0 <= report["feet"]["streamed"]["near_ground_fraction"] <= 1.0
     # --restep: the same stream re-stepped causally (xmorph.causal.restep) plants its feet; the root is kept
     assert bench.main(["--run", str(tmp_path / "run"), "--source", str(tmp_path / "pairs" / "source"),
-                       "--reference", str(tmp_path / "pairs" / "target"), "--restep", "--json"]) == 0
+                       "--reference", str(tmp_path / "pairs" / "target"), "--restep", "--save", str(tmp_path / "out"),
+                       "--json"]) == 0
     restepped = json.loads(capsys.readouterr().out)
+    from xmorph.motion.clip import MotionClip
+
+    saved = MotionClip.load(tmp_path / "out" / "walk0.npz")                      # the re-stepped stream, as scored
+    assert saved.num_frames == pairs[0].source.num_frames and saved.robot == "go2"
     assert restepped["feet"]["streamed"]["foot_slip"] < 0.5 * report["feet"]["streamed"]["foot_slip"]
     assert restepped["pooled"]["root_vel_rmse"] == pytest.approx(report["pooled"]["root_vel_rmse"])
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -114,14 +115,15 @@ def feet(clips: list, spec=None) -> dict:
 
 
 def evaluate_streaming(rt, sources: list, references: list, spec=None, window_s: float | None = None,
-                       restep=None) -> dict:
+                       restep=None, save_dir=None) -> dict:
     """Stream each source clip through ``rt`` and score it against the reference at the same index.
 
     ``sources``: G1 clips; ``references``: the robot's offline references, same names, frame counts and fps;
     ``spec``: the robot spec for the feet (``None``: each clip's own). Returns per clip and pooled errors
     (:func:`summarise`), the feet of the streamed clips and of the references, the mean runtime step (ms), the
     runtime's faults and, with ``window_s``, the errors over consecutive windows of the longest clip (drift).
-    ``restep``: re-step the stream causally with these settings (:func:`stream_clip`).
+    ``restep``: re-step the stream causally with these settings (:func:`stream_clip`); ``save_dir``: also write
+    each streamed clip there as ``NAME.npz`` (e.g. for ``xmorph eval tracker --refs``).
     """
     clips, sums, streamed, step_s, paths = {}, [], [], [], {}
     for src, ref in zip(sources, references, strict=True):
@@ -132,6 +134,9 @@ def evaluate_streaming(rt, sources: list, references: list, spec=None, window_s:
             raise XMorphError(f"{ref.name}: reference joints {list(ref.joint_names)} differ from the causal run's "
                               f"target joints {list(rt.meta['target_joints'])} — use references of the run's robot")
         out, dt = stream_clip(rt, src, restep)
+        if save_dir is not None:
+            out.name = ref.name
+            out.save(Path(save_dir) / f"{ref.name}.npz")
         out_path, ref_path = trajectory(out), trajectory(ref)
         paths[ref.name] = (out_path, ref_path, ref.fps)
         e = errors(out_path, ref_path)
