@@ -52,6 +52,7 @@ from xmorph.motion.synth.plan import swing_lift, swing_progress
 VELOCITY_WINDOW_S = 0.2      # the root velocity is the mean over this much of the past
 IK_ITERATIONS = 10           # per frame, started from the reference's joints
 IK_TOL = 1e-4                # m: a foot within 0.1 mm of its target is done
+MISS_HISTORY = 10_000        # frames of IK misses kept (a live run is unbounded)
 SETTLE = 0.05                # m: standing, a planted foot this far from the reference's steps (a settling cycle)
 
 
@@ -99,7 +100,7 @@ class StreamRestepper:
         for c in self.morph.contacts:
             self.weights[0, c.index] = 1.0
         self.restart_after_s, self.settle = restart_after_s, settle
-        self.ik_miss_mm: list[float] = []
+        self.ik_miss_mm: deque = deque(maxlen=MISS_HISTORY)    # the IK's worst foot miss (mm) of recent frames
         self.reset()
 
     def reset(self) -> None:
