@@ -84,9 +84,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    from xmorph.errors import XMorphError
+    from xmorph.errors import run_script
 
-    try:
-        raise SystemExit(main())
-    except XMorphError as exc:            # bad input (a clip, a recipe): its message, not a traceback
-        raise SystemExit(f"error: {exc}") from None
+    run_script(main)                      # bad input (a clip, a recipe): its message, not a traceback

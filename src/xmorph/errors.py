@@ -34,6 +34,15 @@ class SpecErrors(XMorphError):
         super().__init__("\n".join(str(e) for e in self.errors))
 
 
+def run_script(main) -> None:
+    """Exit with ``main()``'s status; bad input (an :class:`XMorphError`) exits 1 with its message on stderr, not a
+    traceback. The entry point of scripts outside the CLI (``benchmarks/``)."""
+    try:
+        raise SystemExit(main())
+    except XMorphError as exc:
+        raise SystemExit(f"error: {exc}") from None
+
+
 def closest(name: str, valid: list[str], n: int = 8) -> str:
     """Format the valid names for an error message, closest matches first."""
     import difflib

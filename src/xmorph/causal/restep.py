@@ -42,6 +42,7 @@ import numpy as np
 import torch
 
 from xmorph.correct.restep import RestepConfig, cycle_period, restep_gait
+from xmorph.interfaces.runtime import _yaw_xyzw
 from xmorph.interfaces.schema import Frame
 from xmorph.motion.synth.core import single_thread
 from xmorph.motion.synth.gaits import get_gait
@@ -110,7 +111,6 @@ class StreamRestepper:
         self.phase: float | None = None     # the gait clock (cycles); None while it is stopped
         self.until = 0.0                    # the clock runs at least to this phase (one cycle from its start)
         self.period = 1.0
-        self.raised = 0.0                   # m: the streamed body above its nominal height (shortens the stride)
         self.move_s = self.still_s = 0.0
         self.last_time: float | None = None
         self.stance_local: list[np.ndarray] | None = None   # per contact [k, 2]: the reference's feet, root frame
@@ -118,8 +118,7 @@ class StreamRestepper:
     # -- the root
     def _root(self, frame: Frame) -> tuple[np.ndarray, float, np.ndarray, float]:
         """(root xy, yaw, heading-frame velocity [2] m/s, yaw rate rad/s) over the last VELOCITY_WINDOW_S."""
-        x, y, z, w = np.asarray(frame.root_rot, np.float64).tolist()
-        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        yaw = _yaw_xyzw(frame.root_rot)
         xy = np.asarray(frame.root_pos[:2], np.float64)
         self.history.append((float(frame.timestamp), xy, yaw))
         t0, xy0, yaw0 = self.history[0]
@@ -130,8 +129,9 @@ class StreamRestepper:
         turn = ((yaw - yaw0 + math.pi) % (2 * math.pi) - math.pi) / span
         return xy, yaw, _heading(world, -yaw), turn
 
-    def _update_clock(self, speed: float, turn: float, out_of_reach: bool, drifted: bool) -> list[int]:
-        """Advance the gait clock one frame; the contacts whose swing it opens now."""
+    def _update_clock(self, speed: float, turn: float, period: float, out_of_reach: bool, drifted: bool) -> list[int]:
+        """Advance the gait clock one frame at this frame's cycle ``period`` (s); the contacts whose swing it
+        opens now."""
         cfg = self.cfg
         moving = speed > cfg.move_speed or abs(turn) > cfg.move_yaw_rate
         self.move_s, self.still_s = (self.move_s + self.dt, 0.0) if moving else (0.0, self.still_s + self.dt)
@@ -139,7 +139,7 @@ class StreamRestepper:
         if self.phase is None:
             if not (self.move_s >= cfg.min_move or (moving and out_of_reach) or drifted):
                 return []
-            self.phase, self.until, self.period = 0.0, 1.0, cycle_period(speed, self.morph, self.gait, cfg, self.raised)
+            self.phase, self.until, self.period = 0.0, 1.0, period
             return [ci for ci, off in enumerate(self.offsets) if off % 1.0 >= self.duty]
         stopping = self.still_s >= cfg.min_still and self.phase >= self.until
         if stopping and not airborne:
@@ -147,7 +147,7 @@ class StreamRestepper:
             return []
         if stopping:                               # no new swings; the ones in the air land
             return []
-        self.period = cycle_period(speed, self.morph, self.gait, cfg, self.raised)
+        self.period = period
         before, self.phase = self.phase, self.phase + self.dt / self.period
         return [ci for ci, off in enumerate(self.offsets)
                 if math.floor(before + off - self.duty) < math.floor(self.phase + off - self.duty)]
@@ -168,7 +168,6 @@ class StreamRestepper:
         with single_thread():
             ref_pts = morph.kin.forward(q_ref, root_pos, root_rot)[0].numpy()       # [P, 3] the reference's
         xy, yaw, vel, turn = self._root(frame)
-        self.raised = float(pos[2]) - self.spec.nominal_base_height
         local = [_heading(ref_pts[c.index, :2] - xy, -yaw) for c in morph.contacts]
         if self.legs is None:
             self.legs = [_Leg(ref_pts[c.index, :2].copy(), ref_pts[c.index, :2].copy()) for c in morph.contacts]
@@ -177,9 +176,10 @@ class StreamRestepper:
         self.stance_local = [a + rate * (b - a) for a, b in zip(self.stance_local, local)]
         home = [xy + _heading(a, yaw) for a in self.stance_local]          # [k, 2] per contact, world
         speed = float(np.linalg.norm(vel))
+        period = cycle_period(speed, morph, self.gait, cfg, raised=float(pos[2]) - self.spec.nominal_base_height)
         drifted = any(np.linalg.norm(leg.planted - h, axis=-1).max() > self.settle
                       for h, leg in zip(home, self.legs) if not leg.swing and not leg.held)
-        lift = self._update_clock(speed, turn, self._out_of_reach(xy, yaw, speed), drifted)
+        lift = self._update_clock(speed, turn, period, self._out_of_reach(xy, yaw, speed * self.duty * period), drifted)
 
         targets = torch.tensor(morph.stance_height, dtype=DTYPE)[None, :, None].repeat(1, 1, 3)
         weights = self.weights.clone()
@@ -223,10 +223,9 @@ class StreamRestepper:
         return Frame(frame.kind, frame.seq, frame.timestamp, pos, np.asarray(frame.root_rot, np.float64).copy(),
                      q[0].numpy().copy())
 
-    def _out_of_reach(self, xy: np.ndarray, yaw: float, speed: float) -> bool:
+    def _out_of_reach(self, xy: np.ndarray, yaw: float, travel: float) -> bool:
         """Whether a planted foot would be out of reach (farther than the half stride from where its leg stands at
-        the default pose) by the end of a stance at ``speed`` (m/s), if the clock started now."""
-        travel = speed * self.duty * cycle_period(speed, self.morph, self.gait, self.cfg, self.raised)
+        the default pose) after the root travels ``travel`` m (one stance, if the clock started now)."""
         return any(np.linalg.norm(leg.planted - (xy + _heading(c.default[:, :2], yaw)), axis=-1).max()
                    > self.reach_xy - travel for c, leg in zip(self.morph.contacts, self.legs) if not leg.swing)
 

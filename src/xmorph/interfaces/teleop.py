@@ -595,12 +595,10 @@ def _summarise(rec: _Log, falls, counts, player, tracker, retargeter, cfg, delay
     latency = {}
     ft = np.asarray(rec.frame_tick, dtype=np.int64)
     fkeep = (ft >= 0) & keep[ft.clip(0, max(0, len(keep) - 1))] if len(keep) else np.zeros(len(ft), dtype=bool)
-    for k in STAGES:
-        if k == "restep" and k not in rec.frame_ms:
-            continue
+    for k in STAGES:                              # a stage that was not run (restep, when off) has no row
         if k in rec.frame_ms:
             latency[k] = _percentiles(list(np.asarray(rec.frame_ms[k])[fkeep]))
-        else:
+        elif k in rec.tick_ms:
             latency[k] = _percentiles(list(np.asarray(rec.tick_ms[k])[keep]))
     modes = {"active": int(np.sum(rec.active)), "inactive": int(len(rec.active) - np.sum(rec.active))}
     executed, reference = tracker.clip(rec.executed), tracker.clip(rec.reference)
