@@ -127,6 +127,27 @@ def test_apex_prior_is_evaluated_by_the_servos(env):
         env.prior_override = None
 
 
+def test_reference_action_offset_targets_the_next_reference_frame(cfg):
+    """``env.action_offset: reference``: a = 0 commands q̂_{t+1}; s·a adds to it; a bad value names the key."""
+    import dataclasses
+
+    from xmorph.track.env import TrackingEnv
+
+    residual = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, action_offset="reference"))
+    env = TrackingEnv(residual, seed=3)
+    env.prior_override = 0.0
+    td = env.reset()
+    for a in (torch.zeros(4, 12), torch.full((4, 12), 0.5)):
+        q_next = env.ref("joint_pos", 1).clone()
+        td["action"] = a
+        td = env.step(td)["next"]
+        ctrl = torch.from_numpy(env._ctrl[:, env.act_index]).float()
+        assert torch.allclose(ctrl, q_next + env.action_scale * a, atol=1e-5)
+    base = {"robot": "go2", "observations": {"policy": {"projected_gravity": None}}}
+    with pytest.raises(SpecError, match="track.env.action_offset.*'residual'.*default, reference"):
+        track_config({**base, "env": {"action_offset": "residual"}}, "r.yaml")
+
+
 def test_prior_schedules():
     from xmorph.track.config import PriorCfg
 

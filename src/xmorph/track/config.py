@@ -52,6 +52,9 @@ class ReferenceCfg:
     speed: list[float] = field(default_factory=lambda: [0.2, 0.7])   # synth: gait speeds, fraction of each gait's limit
 
 
+ACTION_OFFSETS = ("default", "reference")
+
+
 @dataclass
 class EnvCfg:
     num_envs: int = 256
@@ -59,6 +62,9 @@ class EnvCfg:
     threads: int = 0                   # mujoco.batch threads (0: all CPUs)
     torch_threads: int = 1             # torch threads for the env's tensor ops (0: leave as is)
     action_clip: float = 10.0
+    # what the policy's action offsets: "default" (q* = q0 + s·a, the paper's absolute joint targets) or
+    # "reference" (q* = q̂_{t+1} + s·a, a residual on the next reference frame: a = 0 tracks the reference)
+    action_offset: str = "default"
     observation_noise: bool = False    # Table 10 noise on the deployable group (students); teachers: off
     undesired_contact_bodies: list[str] = field(default_factory=list)   # regexes of body names
     contact_threshold: float = 1.0     # N
@@ -253,6 +259,9 @@ def track_config(data: dict, file: str = "<recipe>", overrides: dict | None = No
     if cfg.ppo.start_method not in START_METHODS:
         raise SpecError(file, "track.ppo.start_method", f"unknown start method {cfg.ppo.start_method!r}",
                         closest(cfg.ppo.start_method, list(START_METHODS)))
+    if cfg.env.action_offset not in ACTION_OFFSETS:
+        raise SpecError(file, "track.env.action_offset", f"unknown action offset {cfg.env.action_offset!r}",
+                        f"one of {', '.join(ACTION_OFFSETS)}")
     if cfg.env.joint_damping is not None and cfg.env.joint_damping < 0:
         raise SpecError(file, "track.env.joint_damping", f"must be ≥ 0 N·m·s/rad, got {cfg.env.joint_damping!r}",
                         "leave it out to keep the MJCF's damping")

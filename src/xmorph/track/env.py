@@ -8,11 +8,12 @@ observation/reward/termination terms and the APEX action prior. No Python loop o
 
 Action: joint targets for the model's PD servos (the spec's gains, or ``env.kp/kd`` of the recipe),
 ``q* = q0 + s·a + λ (q̂_{t+1} − q)`` — the policy's joint-position command plus the APEX decaying prior toward
-the next reference frame; λ = ``env.prior_scale`` follows the recipe schedule (``track.prior``). The prior is
-evaluated by the servos at every physics substep with the current q (as APEX / DecAP compute their prior torque),
-not held from the control step: τ = Kp(q* − q) − Kd q̇ = Kp(1+λ)(c − q) − Kd q̇ with the command
-c = (q0 + s·a + λ q̂)/(1+λ) and the servo stiffness Kp(1+λ) written per world (``Batch.expand``). A prior held
-over the 4 substeps is a delayed feedback loop that oscillates at stiff gains (Yuna, Kp 300).
+the next reference frame (``env.action_offset: reference`` puts q̂_{t+1} in place of the default pose q0);
+λ = ``env.prior_scale`` follows the recipe schedule (``track.prior``). The prior is evaluated by the servos at
+every physics substep with the current q (as APEX / DecAP compute their prior torque), not held from the control
+step: τ = Kp(q* − q) − Kd q̇ = Kp(1+λ)(c − q) − Kd q̇ with the command c = (q0 + s·a + λ q̂)/(1+λ) and the servo
+stiffness Kp(1+λ) written per world (``Batch.expand``). A prior held over the 4 substeps is a delayed feedback
+loop that oscillates at stiff gains (Yuna, Kp 300).
 Contacts: MuJoCo contact sensors (``found``, net force) on each foot's body and on the undesired-contact bodies.
 """
 
@@ -540,7 +541,8 @@ class TrackingEnv(EnvBase):
         if lam != self._servo_lambda:            # once per PPO iteration at most
             self._servo_lambda = lam
             self.set_servo_kp(slice(None))
-        target = torch.addcmul(self.default_pose, self.action_scale, a)
+        offset = q_next if self.cfg.env.action_offset == "reference" else self.default_pose
+        target = torch.addcmul(offset, self.action_scale, a)
         if lam:                                  # c = (q0 + s·a + λ q̂)/(1+λ), servo stiffness Kp(1+λ)
             target = target.add_(q_next, alpha=lam).mul_(1.0 / (1.0 + lam))
         ctrl = self._t["ctrl"]

@@ -106,7 +106,7 @@ def load_policy(run: str | Path, recipe: str | None = None, profile: str | None 
     return Policy("teacher", cfg, str(run), None, None)
 
 
-PHYSICS_KEYS = ("kp", "kd", "joint_damping", "action_clip", "contact_threshold")
+PHYSICS_KEYS = ("kp", "kd", "joint_damping", "action_clip", "action_offset", "contact_threshold")
 
 
 def _warn_physics_change(ckpt, trained, trained_file, given, given_file) -> None:

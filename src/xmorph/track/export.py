@@ -7,7 +7,9 @@ The robot side needs only ``torch`` (or libtorch in C++)::
     policy = torch.jit.load("student.pt", _extra_files=extra)      # or read student.layout.json
     layout = json.loads(extra["layout.json"])
     a = policy(obs)          # obs [B, layout["input_dim"]]: the last `history` frames, oldest first
-    q_target = default_pose + action_scale * a.clamp(-action_clip, action_clip)   # layout["action"]
+    q_target = default_pose + action_scale * a.clamp(-action_clip, action_clip)   # layout["action"]["target"]
+
+(a recipe with ``env.action_offset: reference`` puts the next reference frame's joints in place of default_pose).
 
 Each frame is the ``policy`` observation terms in ``layout["terms"]`` order (name, slice, units in ``doc``,
 ``scale`` = 1: the normalisation is inside the model). See :func:`xmorph.track.student.observation_layout`.

@@ -39,6 +39,12 @@ from torchrl.objectives import LossModule
 from xmorph.track.ppo import ActorNet, RunningNorm, _mlp, open_run
 
 STUDENT_KEY = "student_obs"
+# the servo target the exported layout documents, per ``env.action_offset`` (q_ref[t+1]: the next reference frame's
+# joint positions, rad: default_pose + the ``ref_joint_pos`` observation's offset-1 slice)
+ACTION_TARGETS = {
+    "default": "q* = default_pose + action_scale * clip(a, -action_clip, action_clip)",
+    "reference": "q* = q_ref[t+1] + action_scale * clip(a, -action_clip, action_clip)",
+}
 
 
 # ----------------------------------------------------------------------------------------- observation layout
@@ -66,7 +72,7 @@ def observation_layout(cfg, env) -> dict:
         "terms": terms,
         "joint_names": list(spec.joint_names), "num_actions": int(spec.num_joints),
         "control_dt": float(base.control_dt),
-        "action": {"target": "q* = default_pose + action_scale * clip(a, -action_clip, action_clip)",
+        "action": {"target": ACTION_TARGETS[cfg.env.action_offset], "offset": cfg.env.action_offset,
                    "default_pose": _plain(base.default_pose), "action_scale": _plain(base.action_scale),
                    "action_clip": float(cfg.env.action_clip),
                    "kp": _gains(spec.kp, cfg.env.kp, spec.num_joints),
