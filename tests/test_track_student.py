@@ -47,6 +47,19 @@ def test_student_two_iterations_dagger_and_resume(runs):
     assert len((root / "student" / "history.jsonl").read_text().splitlines()) == 3
 
 
+def test_student_refuses_a_teacher_of_other_action_semantics(runs, tmp_path):
+    import dataclasses
+
+    from xmorph.errors import XMorphError
+    from xmorph.track.student import train_student
+
+    cfg = runs["cfg"]
+    residual = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, action_offset="reference"))
+    with pytest.raises(XMorphError, match="action_offset 'default'.*'reference'.*set track.env.action_offset: default"):
+        train_student(residual, runs["root"] / "teacher", tmp_path / "student", iterations=1, progress=False)
+    assert not (tmp_path / "student" / "checkpoint.pt").exists()
+
+
 def test_layout_matches_the_env_observation(runs):
     from xmorph.track.student import make_student_env
 
@@ -58,6 +71,7 @@ def test_layout_matches_the_env_observation(runs):
     names = [t["name"] for t in lay["terms"]]
     assert names[:2] == ["base_ang_vel", "projected_gravity"] and "ref_joint_pos" in names
     assert len(lay["action"]["default_pose"]) == lay["num_actions"] == 12
+    assert lay["action"]["offset"] == "default" and lay["action"]["target"].startswith("q* = default_pose + ")
 
 
 def test_student_observation_noise_history_and_partial_reset():

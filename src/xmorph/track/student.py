@@ -267,6 +267,11 @@ def _load_teacher_mean(cfg, checkpoint: Path, env) -> TeacherMean:
     state = torch.load(checkpoint, weights_only=False)
     if "actor" not in state:
         raise XMorphError(f"{checkpoint}: not a teacher checkpoint (no 'actor')")
+    trained = _upgrade(state["cfg"]).env.action_offset if "cfg" in state else "default"
+    if trained != cfg.env.action_offset:
+        raise XMorphError(f"teacher {checkpoint} commands its servos with env.action_offset {trained!r}, this recipe "
+                          f"({cfg.file}) with {cfg.env.action_offset!r}: its actions would mean other joint targets — "
+                          f"set track.env.action_offset: {trained} in the student's recipe")
     try:
         actor, _ = load_teacher(cfg, checkpoint, env)
     except RuntimeError as err:
