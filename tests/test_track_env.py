@@ -35,6 +35,13 @@ def test_recipes_load():
         assert c.robot == robot and c.rewards and c.observations["policy"]
 
 
+def test_yuna_residual_recipe_changes_only_the_action_offset():
+    default, residual = (load_track_config(f"recipes/{n}.yaml") for n in ("yuna_locomotion", "yuna_locomotion_residual"))
+    assert (default.env.action_offset, residual.env.action_offset) == ("default", "reference")
+    residual.env.action_offset = "default"
+    assert residual.env == default.env and residual.rewards == default.rewards
+
+
 def test_go2_apex_recipe_drops_the_inherited_near_ground_term():
     default, apex = (load_track_config(f"recipes/{name}.yaml") for name in ("go2_locomotion", "go2_locomotion_apex"))
     assert (default.env.kp, default.env.kd, apex.env.kp, apex.env.kd) == (40.0, 1.0, 20.0, 0.5)
