@@ -88,8 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     f = report["feet"]
     print(f"\nfeet (Table 1, pooled){'':<8}{'slip cm/s':>11}{'contact':>9}{'near the floor':>16}"
           f"{'penetration p95 cm':>20}{'floating cm':>13}")
-    for side in ("streamed" + (", re-stepped" if args.restep else ""), "reference"):
-        r = f[side.split(",")[0]]
+    for side, r in (("streamed, re-stepped" if args.restep else "streamed", f["streamed"]), ("reference", f["reference"])):
         print(f"{side:<30}{r['foot_slip']:>11.2f}{r['contact_fraction']:>9.2f}{r['near_ground_fraction']:>16.2f}"
               f"{r['penetration_p95']:>20.2f}{r['floating_err']:>13.2f}")
     if base:

@@ -49,16 +49,19 @@ import time
 from bisect import bisect_right
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
 
-from xmorph.correct.restep import RestepConfig
 from xmorph.errors import XMorphError
 from xmorph.interfaces.runtime import CausalRetargeter, clip_frames
 from xmorph.interfaces.schema import Frame, MessageError, decode
 from xmorph.interfaces.zmq_io import SOURCE_TOPIC, Publisher, Subscriber, replay
 from xmorph.motion.clip import MotionClip
+
+if TYPE_CHECKING:
+    from xmorph.correct.restep import RestepConfig
 
 log = logging.getLogger("xmorph.teleop")
 REAL_TIME = 0.95     # a loop slower than this share of the control rate is reported (simulated s per wall s)

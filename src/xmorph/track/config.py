@@ -52,7 +52,9 @@ class ReferenceCfg:
     speed: list[float] = field(default_factory=lambda: [0.2, 0.7])   # synth: gait speeds, fraction of each gait's limit
 
 
-ACTION_OFFSETS = ("default", "reference")
+# env.action_offset → what the policy's action offsets, as the student's layout.json names it (q_ref[t+1]: the next
+# reference frame's joint positions, rad = default_pose + the ``ref_joint_pos`` observation's offset-1 slice)
+ACTION_OFFSETS = {"default": "default_pose", "reference": "q_ref[t+1]"}
 
 
 @dataclass

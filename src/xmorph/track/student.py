@@ -36,15 +36,10 @@ from torchrl.data import Unbounded
 from torchrl.envs.transforms import Transform
 from torchrl.objectives import LossModule
 
+from xmorph.track.config import ACTION_OFFSETS
 from xmorph.track.ppo import ActorNet, RunningNorm, _mlp, open_run
 
 STUDENT_KEY = "student_obs"
-# the servo target the exported layout documents, per ``env.action_offset`` (q_ref[t+1]: the next reference frame's
-# joint positions, rad: default_pose + the ``ref_joint_pos`` observation's offset-1 slice)
-ACTION_TARGETS = {
-    "default": "q* = default_pose + action_scale * clip(a, -action_clip, action_clip)",
-    "reference": "q* = q_ref[t+1] + action_scale * clip(a, -action_clip, action_clip)",
-}
 
 
 # ----------------------------------------------------------------------------------------- observation layout
@@ -64,6 +59,7 @@ def observation_layout(cfg, env) -> dict:
                       "doc": (fn.__doc__ or "").strip().splitlines()[0] if fn.__doc__ else ""})
         start += dim
     spec = base.spec
+    target = f"q* = {ACTION_OFFSETS[cfg.env.action_offset]} + action_scale * clip(a, -action_clip, action_clip)"
     return {
         "robot": spec.name, "frame_dim": start, "history": int(cfg.student.history),
         "input_dim": start * int(cfg.student.history),
@@ -72,7 +68,7 @@ def observation_layout(cfg, env) -> dict:
         "terms": terms,
         "joint_names": list(spec.joint_names), "num_actions": int(spec.num_joints),
         "control_dt": float(base.control_dt),
-        "action": {"target": ACTION_TARGETS[cfg.env.action_offset], "offset": cfg.env.action_offset,
+        "action": {"target": target, "offset": cfg.env.action_offset,
                    "default_pose": _plain(base.default_pose), "action_scale": _plain(base.action_scale),
                    "action_clip": float(cfg.env.action_clip),
                    "kp": _gains(spec.kp, cfg.env.kp, spec.num_joints),
